@@ -1,0 +1,131 @@
+# scpg: generate, build, simulate, test and flash the firmware.
+#
+#   make firmware [ROBOT=robot.toml]   build/firmware/scpg.hex for a description (default hexapod)
+#   make test                          everything CI runs: build, simulator checks, the test suite
+#   make flash PORT=/dev/ttyACM0       upload with avrdude
+#   make bench                         cycle-exact benchmark on the simulator -> build/bench.json
+#
+# Each target installs what it needs on Debian/Ubuntu (apt-get, through sudo when not root)
+# and keeps the Python side in a local virtual environment (.venv).
+
+ROBOT ?= codegen/robots/hexapod.toml
+PORT ?= /dev/ttyACM0
+BUILD := build
+VENV := .venv
+SCPG := $(VENV)/bin/scpg
+PYTHON := $(VENV)/bin/python
+
+SUDO := $(if $(filter 0,$(shell id -u)),,sudo)
+FIRMWARE_PACKAGES := gcc-avr avr-libc binutils-avr arduino-core-avr
+SIM_PACKAGES := simavr libsimavr-dev libelf-dev pkg-config
+FLASH_PACKAGES := avrdude
+
+# --- the toolchain, from the Arduino IDE's platform.txt (1.8.7) for the UNO -------------------
+CORE := /usr/share/arduino/hardware/arduino/avr
+MCU := -mmcu=atmega328p -DF_CPU=16000000L -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR
+INCLUDES := -I$(CORE)/cores/arduino -I$(CORE)/variants/standard -I$(CORE)/libraries/Wire/src \
+            -I$(CORE)/libraries/Wire/src/utility
+CFLAGS := -g -Os -std=gnu11 -ffunction-sections -fdata-sections -MMD -flto -fno-fat-lto-objects
+CXXFLAGS := -g -Os -std=gnu++11 -fpermissive -fno-exceptions -ffunction-sections -fdata-sections \
+            -fno-threadsafe-statics -Wno-error=narrowing -MMD -flto
+ASFLAGS := -g -x assembler-with-cpp -flto -MMD
+LDFLAGS := -Os -g -flto -fuse-linker-plugin -Wl,--gc-sections
+# -Wall -Wextra -Werror for our code only: the core's twi.c warns under -Wall
+OWN_WARNINGS := -Wall -Wextra -Werror
+
+CORE_SOURCES := $(wildcard $(CORE)/cores/arduino/*.c $(CORE)/cores/arduino/*.cpp \
+                $(CORE)/cores/arduino/*.S) $(CORE)/libraries/Wire/src/Wire.cpp \
+                $(CORE)/libraries/Wire/src/utility/twi.c
+CORE_OBJECTS := $(patsubst $(CORE)/%,$(BUILD)/core/%.o,$(CORE_SOURCES))
+GENERATED := $(BUILD)/generated
+RUNTIME := $(wildcard firmware/*.cpp) firmware/scpg.ino
+FIRMWARE := $(BUILD)/firmware
+OBJECTS := $(patsubst firmware/%,$(FIRMWARE)/obj/%.o,$(RUNTIME))
+HARNESS := $(BUILD)/sim/scpg-simavr
+
+.PHONY: firmware generate test sim flash bench clean firmware-deps sim-deps flash-deps FORCE
+
+firmware: $(FIRMWARE)/scpg.hex $(FIRMWARE)/size.txt
+	@cat $(FIRMWARE)/size.txt
+
+# --- installs ----------------------------------------------------------------------------------
+define apt_install
+	@missing=$$(for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:" $$missing; \
+	  $(SUDO) apt-get update -qq && \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+endef
+
+firmware-deps:
+	$(call apt_install,$(FIRMWARE_PACKAGES))
+sim-deps:
+	$(call apt_install,$(SIM_PACKAGES))
+flash-deps:
+	$(call apt_install,$(FLASH_PACKAGES))
+
+$(VENV)/.installed: pyproject.toml
+	@python3 -c 'import ensurepip, venv' 2>/dev/null || $(MAKE) --no-print-directory python-venv-deps
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -e '.[test]'
+	touch $@
+
+.PHONY: python-venv-deps
+python-venv-deps:
+	$(call apt_install,python3 python3-venv)
+
+# --- generated code: regenerated every time (fast); unchanged files keep their timestamps ---------
+generate: $(GENERATED)/scpg_robot.h
+$(GENERATED)/scpg_robot.h: FORCE $(VENV)/.installed
+	$(SCPG) generate --robot $(ROBOT) --out $(GENERATED)
+$(GENERATED)/scpg_robot_tables.h: $(GENERATED)/scpg_robot.h
+FORCE:
+
+# --- the Arduino core, compiled once into an LTO archive (avr-gcc-ar keeps the symbol index) -----
+$(BUILD)/core/%.c.o: $(CORE)/%.c | firmware-deps
+	@mkdir -p $(@D)
+	avr-gcc -c $(CFLAGS) $(MCU) $(INCLUDES) $< -o $@
+$(BUILD)/core/%.cpp.o: $(CORE)/%.cpp | firmware-deps
+	@mkdir -p $(@D)
+	avr-g++ -c $(CXXFLAGS) -DDECIMAL_DIG=__DECIMAL_DIG__ $(MCU) $(INCLUDES) $< -o $@
+$(BUILD)/core/%.S.o: $(CORE)/%.S | firmware-deps
+	@mkdir -p $(@D)
+	avr-gcc -c $(ASFLAGS) $(MCU) $(INCLUDES) $< -o $@
+$(BUILD)/core/libcore.a: $(CORE_OBJECTS)
+	rm -f $@
+	avr-gcc-ar rcs $@ $^
+
+# --- the runtime and the generated tables --------------------------------------------------------
+$(FIRMWARE)/obj/%.cpp.o: firmware/%.cpp $(GENERATED)/scpg_robot.h | firmware-deps
+	@mkdir -p $(@D)
+	avr-g++ -c $(CXXFLAGS) $(OWN_WARNINGS) $(MCU) $(INCLUDES) -I$(GENERATED) -Ifirmware $< -o $@
+$(FIRMWARE)/obj/%.ino.o: firmware/%.ino $(GENERATED)/scpg_robot.h | firmware-deps
+	@mkdir -p $(@D)
+	avr-g++ -c -x c++ $(CXXFLAGS) $(OWN_WARNINGS) $(MCU) $(INCLUDES) -I$(GENERATED) -Ifirmware $< -o $@
+
+$(FIRMWARE)/scpg.elf: $(OBJECTS) $(BUILD)/core/libcore.a
+	avr-gcc $(LDFLAGS) $(OWN_WARNINGS) -mmcu=atmega328p -o $@ $(OBJECTS) $(BUILD)/core/libcore.a -lm
+$(FIRMWARE)/scpg.hex: $(FIRMWARE)/scpg.elf
+	avr-objcopy -O ihex -R .eeprom $< $@
+$(FIRMWARE)/size.txt: $(FIRMWARE)/scpg.elf
+	avr-size -C --mcu=atmega328p $< > $@
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
+
+# --- simulator harness ---------------------------------------------------------------------------
+sim: $(HARNESS) $(FIRMWARE)/scpg.elf
+$(HARNESS): host/sim/scpg_simavr.c | sim-deps
+	@mkdir -p $(@D)
+	cc -O2 -std=gnu11 -Wall -Wextra -Werror -I/usr/include/simavr $< -o $@ -lsimavr -lelf -lutil -lm
+
+# --- tests, flashing, benchmark ------------------------------------------------------------------
+test: firmware sim $(VENV)/.installed
+	$(PYTHON) -m pytest -n 2 -q
+
+flash: $(FIRMWARE)/scpg.hex | flash-deps
+	avrdude -p atmega328p -c arduino -P $(PORT) -b 115200 -D -U flash:w:$<:i
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,124 @@
+"""Golden model of the firmware's step loop: what the board must emit, step by step.
+
+At every step the firmware emits its state (servos, then a log record), reads the FSR mean,
+classifies the terrain (``sense``) and advances (``advance``): when the terrain asks for another gait, the next state is
+the target's periodic state at the phase the lookup table selects; otherwise the network
+updates. The verifier replays this model on the FSR readings recorded in a log.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache, partial
+
+from . import hardware
+from .network import State, fixed_step, start_state, steady_orbit, to_fixed
+from .robot import Robot
+from .transitions import transition_tables
+
+
+@dataclass(frozen=True)
+class Emitted:
+    step: int
+    gait: int
+    phase: int
+    spikes: tuple[int, ...]
+    transition: bool
+
+
+class Controller:
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        net = robot.network
+        self._update = lru_cache(maxsize=None)(partial(fixed_step, net))
+        self._ladder = hardware.terrain_ladder(robot)
+        self._periodic = [tuple(to_fixed(net, s) for s in steady_orbit(net, gait)[0])
+                          for gait in robot.gaits]
+        tables = transition_tables(robot)
+        self._jump = {(robot.gait_index(t.source), robot.gait_index(t.target)): t.selected
+                      for t in tables.values()}
+        self._terrain_gait = [robot.gait_index(t.gait) for t in robot.terrains]
+        self.restart()
+
+    def restart(self, gait_name: str | None = None) -> None:
+        """The state after reset: the start gait's initial vector with V = 0."""
+        gait = self.robot.gait_index(gait_name or self.robot.start_gait)
+        self._resume(0, gait, 0, start_state(self.robot.network, self.robot.gaits[gait], fixed=True),
+                     terrain=None)
+
+    def resume(self, step: int, gait: int, phase: int, terrain: int) -> None:
+        """Continue from a logged step (after a gap in a log): the gait's periodic state at
+        ``phase``, and ``terrain`` as already sensed at this step.
+
+        The potentials may differ from the board's while the start gait is still in its
+        transient, but the spikes cannot: the transient follows the raster too (proven by
+        `scpg check`), and every transition replaces the whole state.
+        """
+        self._resume(step, gait, phase, self._periodic[gait][phase], terrain)
+
+    def _resume(self, step: int, gait: int, phase: int, state: State, terrain: int | None) -> None:
+        self.step, self.gait, self.phase, self.state = step, gait, phase, state
+        self.transition, self.terrain = False, terrain
+
+    def emitted(self) -> Emitted:
+        return Emitted(self.step, self.gait, self.phase, self.state.spikes, self.transition)
+
+    def sense(self, reading: int) -> int:
+        """Classify one step's mean FSR reading (with hysteresis); returns the terrain."""
+        self.terrain = hardware.classify_terrain(self._ladder, reading, self.terrain)
+        return self.terrain
+
+    def advance(self) -> None:
+        """Move to the next step with the gait of the sensed terrain requested."""
+        self.advance_to(self._terrain_gait[self.terrain])
+
+    def advance_to(self, target: int) -> None:
+        """Move to the next step with ``target`` requested (the current gait: no change)."""
+        if target != self.gait:
+            phase = self._jump[self.gait, target][self.phase]
+            self.gait, self.phase, self.state = target, phase, self._periodic[target][phase]
+            self.transition = True
+        else:
+            self.phase = (self.phase + 1) % self.robot.gaits[self.gait].period
+            self.state = self._update(self.state)
+            self.transition = False
+        self.step += 1
+
+
+def simulate(robot: Robot, gait: str, steps: int, switches: dict[int, str]) -> list[Emitted]:
+    """``steps`` emitted states from a gait's initial vector; ``switches`` maps a step to the gait
+    requested there (it takes effect at the next step, through the lookup table)."""
+    controller = Controller(robot)
+    controller.restart(gait)
+    emitted, requested = [], robot.gait_index(gait)
+    for k in range(steps):
+        emitted.append(controller.emitted())
+        if k in switches:
+            requested = robot.gait_index(switches[k])
+        controller.advance_to(requested)
+    return emitted
+
+
+class ServoModel:
+    """Golden model of the servo writes: after a reset or an I2C error, the init sequence and
+    every channel; otherwise only the channels whose neuron changed since the last step."""
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        self._init = hardware.init_writes(robot)
+        self.reset()
+
+    def reset(self) -> None:
+        self.written: tuple[int, ...] | None = None
+
+    def writes(self, spikes: tuple[int, ...], failed: bool = False) -> list[list[tuple[int, int]]]:
+        """The transactions (each a list of (register, value)) for one step's spikes."""
+        if self.written is None:
+            transactions = [[write] for write in self._init]
+            changed = (1,) * len(spikes)
+        else:
+            transactions = []
+            changed = tuple(a != b for a, b in zip(spikes, self.written))
+        transactions += hardware.servo_bursts(self.robot, spikes, changed)
+        self.written = None if failed else spikes
+        return transactions

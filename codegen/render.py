@@ -1,0 +1,122 @@
+"""Render the description-dependent part of the firmware with Jinja2.
+
+Only what depends on the description is generated (network constants and synapse lists, gait
+states, lookup tables, thresholds, servo ticks, step periods); the logic stays in the
+hand-written runtime under firmware/. Every file carries a banner with the generator version and
+the description hash, and no timestamp: the same description renders byte-identical files.
+A description that fails `scpg check` is refused before anything is written.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+from pathlib import Path
+
+import jinja2
+
+from . import __version__, hardware
+from .check import prove
+from .network import steady_orbit, to_fixed
+from .robot import Robot
+from .transitions import transition_tables
+
+GENERATED_API = 1  # must equal SCPG_RUNTIME_API in firmware/robot.h
+TEMPLATES = ("scpg_robot.h", "scpg_robot_tables.h")
+NO_NEURON = 0xFF
+TIMER1_CS_BITS = {1: "_BV(CS10)", 8: "_BV(CS11)", 64: "_BV(CS11) | _BV(CS10)",
+                  256: "_BV(CS12)", 1024: "_BV(CS12) | _BV(CS10)"}
+
+
+def _environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(Path(__file__).with_name("templates")),
+        undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
+        keep_trailing_newline=True, autoescape=False)
+
+
+def _mask(spikes) -> int:
+    return sum(1 << i for i, z in enumerate(spikes) if z)
+
+
+def context(robot: Robot) -> dict:
+    """Everything the templates print, in firmware units."""
+    net = robot.network
+    one = 1 << net.frac_bits
+    neurons = [{"index": i, "label": label,
+                "inputs": [{"pre": j, "weight": w, "label": net.labels[j]}
+                           for j, w in enumerate(net.weights[i]) if w],
+                "i_ext_fx": net.i_ext[i] * one}
+               for i, label in enumerate(net.labels)]
+    gaits, first = [], 0
+    for index, gait in enumerate(robot.gaits):
+        states = [to_fixed(net, s) for s in steady_orbit(net, gait)[0]]
+        gaits.append({"index": index, "name": gait.name, "period": gait.period, "first": first,
+                      "initial": _mask(gait.initial), "cycle_us": gait.cycle_us,
+                      "states": [{"phase": p, "spikes": _mask(s.spikes), "v": list(s.potentials)}
+                                 for p, s in enumerate(states)],
+                      "step": hardware.step_period(robot, gait.name)})
+        first += gait.period
+    max_period = max(gait.period for gait in robot.gaits)
+    jump = [[[NO_NEURON] * max_period for _ in robot.gaits] for _ in robot.gaits]
+    for table in transition_tables(robot).values():
+        source, target = robot.gait_index(table.source), robot.gait_index(table.target)
+        jump[source][target][:len(table.selected)] = table.selected
+    ladder = hardware.terrain_ladder(robot)
+    by_channel = {joint.channel: i for i, joint in enumerate(robot.joints)}
+    return {
+        "version": __version__, "api": GENERATED_API, "robot": robot, "digest": robot.digest,
+        "neurons": neurons, "theta_fx": int(net.theta * one), "gaits": gaits,
+        "max_period": max_period, "jump": jump, "ladder": ladder,
+        "terrain_gait": [robot.gait_index(t.gait) for t in robot.terrains],
+        "channel_neuron": [by_channel.get(channel, NO_NEURON) for channel in range(16)],
+        "servo_ticks": hardware.servo_ticks(robot), "prescale": hardware.pca9685_prescale(robot),
+        "timer1_cs_bits": TIMER1_CS_BITS[robot.board.timer1_prescaler],
+        "start_gait": robot.gait_index(robot.start_gait),
+    }
+
+
+def render(robot: Robot) -> dict[str, str]:
+    """The generated files by name; proves the description first."""
+    prove(robot)
+    env, values = _environment(), context(robot)
+    return {name: env.get_template(name + ".j2").render(values) for name in TEMPLATES}
+
+
+def write_generated(robot: Robot, out_dir: Path) -> list[Path]:
+    """Render everything, then write; files whose bytes are unchanged are left untouched."""
+    files = render(robot)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, text in files.items():
+        path = out_dir / name
+        if not path.exists() or path.read_text() != text:
+            path.write_text(text)
+        written.append(path)
+    return written
+
+
+def runtime_dir() -> Path:
+    """The hand-written runtime (firmware/), in a checkout or an installed package."""
+    spec = importlib.util.find_spec("scpg.firmware")
+    for location in spec.submodule_search_locations if spec else ():
+        if Path(location, "robot.h").is_file():
+            return Path(location)
+    raise FileNotFoundError("the firmware runtime (firmware/robot.h) is not installed")
+
+
+def export_sketch(robot: Robot, sketch_dir: Path) -> list[Path]:
+    """A self-contained Arduino IDE sketch: runtime + generated headers in one folder, with the
+    main file named after the folder as the IDE requires."""
+    files = render(robot)
+    sketch_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for source in sorted(runtime_dir().iterdir()):
+        if source.suffix in (".h", ".cpp", ".ino"):
+            name = f"{sketch_dir.name}.ino" if source.suffix == ".ino" else source.name
+            shutil.copyfile(source, sketch_dir / name)
+            written.append(sketch_dir / name)
+    for name, text in files.items():
+        (sketch_dir / name).write_text(text)
+        written.append(sketch_dir / name)
+    return written

@@ -1,0 +1,430 @@
+"""The robot description: a TOML file that is the single source of truth for one robot.
+
+Loading refuses bad input before anything is derived from it, with an error that names the
+file, the field and the problem. Structural checks live here; the dynamic ones (does the
+network generate every declared gait, can the potentials overflow the firmware's int16) are
+delegated to :mod:`scpg.codegen.network` and run as part of loading too.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import tomllib
+from dataclasses import asdict, dataclass
+from fractions import Fraction
+from pathlib import Path
+
+MAX_NEURONS = 16  # the firmware keeps one spike vector in a uint16_t
+ROLES = ("coxa", "femur", "tibia")
+SIDES = ("left", "right")
+TIMER1_PRESCALERS = (1, 8, 64, 256, 1024)
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,23}")
+
+
+class RobotError(ValueError):
+    """A description that cannot be used; the message names the field and the problem."""
+
+    def __init__(self, field: str, problem: str, source: str | None = None):
+        self.field, self.problem, self.source = field, problem, source
+        where = f"{source}: " if source else ""
+        super().__init__(f"{where}{field}: {problem}")
+
+
+@dataclass(frozen=True)
+class Network:
+    labels: tuple[str, ...]
+    weights: tuple[tuple[int, ...], ...]  # weights[i][j]: from neuron j onto neuron i
+    theta: Fraction
+    gamma_shift: int  # gamma = 2 ** -gamma_shift
+    frac_bits: int
+    i_ext: tuple[int, ...]
+
+    @property
+    def size(self) -> int:
+        return len(self.labels)
+
+    @property
+    def gamma(self) -> Fraction:
+        return Fraction(1, 2**self.gamma_shift)
+
+
+@dataclass(frozen=True)
+class Joint:
+    label: str
+    role: str
+    side: str
+    leg: int
+    channel: int
+    pulse: str
+    trim_us: int
+
+
+@dataclass(frozen=True)
+class Pulse:
+    rest_us: int
+    spike_us: int
+
+
+@dataclass(frozen=True)
+class Gait:
+    name: str
+    cycle_us: int
+    initial: tuple[int, ...]
+    raster: tuple[tuple[int, ...], ...]  # raster[phase][neuron]
+
+    @property
+    def period(self) -> int:
+        return len(self.raster)
+
+
+@dataclass(frozen=True)
+class Terrain:
+    name: str
+    resistance_ohm: int
+    gait: str
+
+
+@dataclass(frozen=True)
+class Fsr:
+    adc_channel: int
+    supply_mv: int
+    fixed_resistor_ohm: int
+    samples: int
+    hysteresis_counts: int
+
+
+@dataclass(frozen=True)
+class Pca9685:
+    address: int
+    pwm_hz: int
+    oscillator_hz: int
+    i2c_hz: int
+
+
+@dataclass(frozen=True)
+class Board:
+    cpu_hz: int
+    timer1_prescaler: int
+
+
+@dataclass(frozen=True)
+class Robot:
+    name: str
+    start_gait: str
+    network: Network
+    joints: tuple[Joint, ...]  # in neuron order
+    pulses: tuple[tuple[str, Pulse], ...]
+    gaits: tuple[Gait, ...]  # in firmware index order
+    terrains: tuple[Terrain, ...]  # in firmware index order: most rigid (lowest resistance) first
+    fsr: Fsr
+    pca9685: Pca9685
+    board: Board
+    baud: int
+
+    def gait(self, name: str) -> Gait:
+        return self.gaits[self.gait_index(name)]
+
+    def gait_index(self, name: str) -> int:
+        for index, gait in enumerate(self.gaits):
+            if gait.name == name:
+                return index
+        raise KeyError(name)
+
+    def pulse(self, joint: Joint) -> Pulse:
+        return dict(self.pulses)[joint.pulse]
+
+    @property
+    def digest(self) -> str:
+        """Hash of the description's meaning (not its comments or layout): 16 hex digits."""
+        canonical = json.dumps(asdict(self), sort_keys=True, default=str, separators=(",", ":"))
+        return hashlib.sha256(canonical.encode()).hexdigest()[:16]
+
+
+def default_robot_path() -> Path:
+    return Path(__file__).with_name("robots") / "hexapod.toml"
+
+
+def load_robot(path: str | Path | None = None) -> Robot:
+    """Read, validate and prove a description; the default is the paper's hexapod."""
+    path = Path(path) if path is not None else default_robot_path()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise RobotError("file", f"cannot read it ({exc.strerror})", str(path)) from None
+    return parse_robot(text, source=str(path))
+
+
+def parse_robot(text: str, source: str | None = None) -> Robot:
+    from . import network  # the dynamic checks need the model; the model needs these types
+
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RobotError("TOML", str(exc), source) from None
+    try:
+        robot = _build(_Table(data, ""))
+        network.check_generates(robot)
+        network.check_range(robot.network)
+    except RobotError as exc:
+        raise RobotError(exc.field, exc.problem, source) from None
+    return robot
+
+
+class _Table:
+    """One TOML table with its dotted path; refuses missing, mistyped and unknown keys."""
+
+    def __init__(self, data: dict, path: str):
+        self.data, self.path, self.used = data, path, set()
+
+    def field(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def get(self, key: str, kind: str, default=None):
+        self.used.add(key)
+        if key not in self.data:
+            if default is None:
+                raise RobotError(self.field(key), "missing")
+            return default
+        return _typed(self.data[key], kind, self.field(key))
+
+    def table(self, key: str) -> _Table:
+        return _Table(self.get(key, "table"), self.field(key))
+
+    def tables(self) -> list[tuple[str, _Table]]:
+        """Every key of this table, each itself a table (e.g. one per gait)."""
+        items = []
+        for key in self.data:
+            items.append((key, self.table(key)))
+        return items
+
+    def done(self) -> None:
+        unknown = [key for key in self.data if key not in self.used]
+        if unknown:
+            raise RobotError(self.field(unknown[0]), "unknown key (a typo?)")
+
+
+def _typed(value, kind: str, field: str):
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise RobotError(field, f"must be an integer, not {value!r}")
+    elif kind == "number":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise RobotError(field, f"must be a number, not {value!r}")
+    elif kind == "str":
+        if not isinstance(value, str):
+            raise RobotError(field, f"must be a string, not {value!r}")
+    elif kind == "list":
+        if not isinstance(value, list):
+            raise RobotError(field, f"must be a list, not {value!r}")
+    elif kind == "table":
+        if not isinstance(value, dict):
+            raise RobotError(field, f"must be a table, not {value!r}")
+    return value
+
+
+def _int_in(table: _Table, key: str, low: int, high: int, default=None) -> int:
+    value = table.get(key, "int", default)
+    if not low <= value <= high:
+        raise RobotError(table.field(key), f"{value} is outside {low}..{high}")
+    return value
+
+
+def _name(table: _Table, key: str, value: str) -> str:
+    if not _NAME.fullmatch(value):
+        raise RobotError(table.field(key), f"{value!r} is not a name (a letter, then letters, "
+                         "digits or _, at most 24 characters)")
+    return value
+
+
+def _int_vector(values: list, size: int, field: str, low: int, high: int) -> tuple[int, ...]:
+    if len(values) != size:
+        raise RobotError(field, f"has {len(values)} entries, the network has {size} neurons")
+    for index, value in enumerate(values):
+        _typed(value, "int", f"{field}[{index}]")
+        if not low <= value <= high:
+            raise RobotError(f"{field}[{index}]", f"{value} is outside {low}..{high}")
+    return tuple(values)
+
+
+def _build(top: _Table) -> Robot:
+    info = top.table("robot")
+    name = _name(info, "name", info.get("name", "str"))
+    start_gait = info.get("start_gait", "str")
+    info.done()
+
+    net = _network(top.table("network"))
+    pulses = _pulses(top.table("pulses"))
+    joints = _joints(top.table("joints"), net.labels, pulses)
+    gaits = _gaits(top.table("gaits"), net.labels)
+    gait_names = [gait.name for gait in gaits]
+    if start_gait not in gait_names:
+        raise RobotError("robot.start_gait", f"{start_gait!r} is not a gait ({', '.join(gait_names)})")
+    terrains = _terrains(top.table("terrains"), gait_names)
+    fsr = _fsr(top.table("fsr"))
+    pca = top.table("pca9685")
+    pca9685 = Pca9685(
+        address=_int_in(pca, "address", 0x08, 0x77),
+        pwm_hz=_int_in(pca, "pwm_hz", 24, 1526),
+        oscillator_hz=_int_in(pca, "oscillator_hz", 20_000_000, 30_000_000),
+        i2c_hz=_int_in(pca, "i2c_hz", 10_000, 1_000_000),
+    )
+    pca.done()
+    brd = top.table("board")
+    board = Board(cpu_hz=_int_in(brd, "cpu_hz", 1_000_000, 32_000_000),
+                  timer1_prescaler=brd.get("timer1_prescaler", "int"))
+    if board.timer1_prescaler not in TIMER1_PRESCALERS:
+        raise RobotError("board.timer1_prescaler", f"{board.timer1_prescaler} is not one of "
+                         f"{TIMER1_PRESCALERS}")
+    brd.done()
+    serial = top.table("serial")
+    baud = _int_in(serial, "baud", 300, 2_000_000)
+    serial.done()
+    top.done()
+    return Robot(name=name, start_gait=start_gait, network=net, joints=joints,
+                 pulses=tuple(pulses.items()), gaits=gaits, terrains=terrains, fsr=fsr,
+                 pca9685=pca9685, board=board, baud=baud)
+
+
+def _network(table: _Table) -> Network:
+    labels = table.get("neurons", "list")
+    if not 1 <= len(labels) <= MAX_NEURONS:
+        raise RobotError(table.field("neurons"), f"has {len(labels)} neurons; 1..{MAX_NEURONS} "
+                         "are supported (one uint16_t spike vector)")
+    for index, label in enumerate(labels):
+        _name(table, f"neurons[{index}]", _typed(label, "str", table.field(f"neurons[{index}]")))
+        if labels.index(label) != index:
+            raise RobotError(table.field(f"neurons[{index}]"), f"duplicate label {label!r}")
+    size = len(labels)
+
+    frac_bits = _int_in(table, "frac_bits", 0, 12)
+    theta = Fraction(table.get("theta", "number"))
+    if (theta * 2**frac_bits).denominator != 1:
+        raise RobotError(table.field("theta"), f"{theta} is not a multiple of 2^-{frac_bits} "
+                         "(frac_bits)")
+    gamma = Fraction(table.get("gamma", "number"))
+    shift = gamma.denominator.bit_length() - 1
+    if not 0 < gamma < 1 or gamma.numerator != 1 or gamma.denominator != 2**shift:
+        raise RobotError(table.field("gamma"), f"{float(gamma)} is not a power of two in (0, 1) "
+                         "(0.5, 0.25, ...): the firmware implements it as a right shift")
+
+    rows = table.get("weights", "list")
+    field = table.field("weights")
+    if len(rows) != size:
+        raise RobotError(field, f"has {len(rows)} rows, the network has {size} neurons")
+    weights = tuple(_int_vector(_typed(row, "list", f"{field}[{i}]"), size, f"{field}[{i}]",
+                                -128, 127) for i, row in enumerate(rows))
+    i_ext = _int_vector(table.get("i_ext", "list", [0] * size), size, table.field("i_ext"),
+                        -128, 127)
+    table.done()
+    return Network(labels=tuple(labels), weights=weights, theta=theta, gamma_shift=shift,
+                   frac_bits=frac_bits, i_ext=i_ext)
+
+
+def _pulses(table: _Table) -> dict[str, Pulse]:
+    pulses = {}
+    for kind, entry in table.tables():
+        _name(table, kind, kind)
+        pulses[kind] = Pulse(rest_us=_int_in(entry, "rest_us", 500, 2500),
+                             spike_us=_int_in(entry, "spike_us", 500, 2500))
+        entry.done()
+    if not pulses:
+        raise RobotError("pulses", "no pulse kinds")
+    return pulses
+
+
+def _joints(table: _Table, labels: tuple[str, ...], pulses: dict[str, Pulse]) -> tuple[Joint, ...]:
+    found = {}
+    for label, entry in table.tables():
+        if label not in labels:
+            raise RobotError(table.field(label), f"unknown neuron label {label!r}")
+        role = entry.get("role", "str")
+        if role not in ROLES:
+            raise RobotError(entry.field("role"), f"{role!r} is not one of {ROLES}")
+        side = entry.get("side", "str")
+        if side not in SIDES:
+            raise RobotError(entry.field("side"), f"{side!r} is not one of {SIDES}")
+        pulse = entry.get("pulse", "str")
+        if pulse not in pulses:
+            raise RobotError(entry.field("pulse"), f"{pulse!r} is not a kind in [pulses]")
+        trim = _int_in(entry, "trim_us", -500, 500, default=0)
+        for us in (pulses[pulse].rest_us + trim, pulses[pulse].spike_us + trim):
+            if not 500 <= us <= 2500:
+                raise RobotError(entry.field("trim_us"), f"gives a {us} us pulse, outside 500..2500")
+        found[label] = Joint(label=label, role=role, side=side,
+                             leg=_int_in(entry, "leg", 1, 8),
+                             channel=_int_in(entry, "channel", 0, 15), pulse=pulse, trim_us=trim)
+        entry.done()
+    missing = [label for label in labels if label not in found]
+    if missing:
+        raise RobotError(table.field(missing[0]), "missing: every neuron drives one joint")
+    joints = tuple(found[label] for label in labels)
+    channels = [joint.channel for joint in joints]
+    for joint in joints:
+        if channels.count(joint.channel) > 1:
+            raise RobotError(table.field(f"{joint.label}.channel"),
+                             f"channel {joint.channel} is used by more than one joint")
+    return joints
+
+
+def _gaits(table: _Table, labels: tuple[str, ...]) -> tuple[Gait, ...]:
+    gaits = []
+    for name, entry in table.tables():
+        _name(table, name, name)
+        initial = _int_vector(entry.get("initial", "list"), len(labels), entry.field("initial"), 0, 1)
+        raster_table = entry.table("raster")
+        rows = {}
+        for label, row in raster_table.data.items():
+            field = raster_table.field(label)
+            if label not in labels:
+                raise RobotError(field, f"unknown neuron label {label!r}")
+            raster_table.get(label, "str")
+            if not row or set(row) - {"0", "1"}:
+                raise RobotError(field, f"{row!r} must be a string of 0 and 1, one per phase")
+            rows[label] = row
+        missing = [label for label in labels if label not in rows]
+        if missing:
+            raise RobotError(raster_table.field(missing[0]), "missing from the raster")
+        periods = {len(row) for row in rows.values()}
+        if len(periods) != 1:
+            raise RobotError(raster_table.field(labels[0]), "rows of different lengths: every "
+                             "neuron needs one character per phase")
+        period = periods.pop()
+        raster = tuple(tuple(int(rows[label][phase]) for label in labels) for phase in range(period))
+        gaits.append(Gait(name=name, cycle_us=_int_in(entry, "cycle_us", 1000, 60_000_000),
+                          initial=initial, raster=raster))
+        entry.done()
+    if not gaits:
+        raise RobotError("gaits", "no gaits")
+    return tuple(gaits)
+
+
+def _terrains(table: _Table, gait_names: list[str]) -> tuple[Terrain, ...]:
+    terrains = []
+    for name, entry in table.tables():
+        _name(table, name, name)
+        gait = entry.get("gait", "str")
+        if gait not in gait_names:
+            raise RobotError(entry.field("gait"), f"{gait!r} is not a gait ({', '.join(gait_names)})")
+        terrains.append(Terrain(name=name, gait=gait,
+                                resistance_ohm=_int_in(entry, "resistance_ohm", 1, 100_000_000)))
+        entry.done()
+    if len(terrains) < 2:
+        raise RobotError("terrains", "needs at least two terrains for the FSR to choose between")
+    resistances = [terrain.resistance_ohm for terrain in terrains]
+    for terrain in terrains:
+        if resistances.count(terrain.resistance_ohm) > 1:
+            raise RobotError(table.field(f"{terrain.name}.resistance_ohm"),
+                             "two terrains with the same resistance cannot be told apart")
+    return tuple(sorted(terrains, key=lambda terrain: terrain.resistance_ohm))
+
+
+def _fsr(table: _Table) -> Fsr:
+    fsr = Fsr(adc_channel=_int_in(table, "adc_channel", 0, 5),
+              supply_mv=_int_in(table, "supply_mv", 1000, 5500),
+              fixed_resistor_ohm=_int_in(table, "fixed_resistor_ohm", 1, 10_000_000),
+              samples=_int_in(table, "samples", 1, 64),
+              hysteresis_counts=_int_in(table, "hysteresis_counts", 0, 255))
+    table.done()
+    return fsr

@@ -1,0 +1,61 @@
+"""Bivariate SPIKE-synchronization (Kreuz et al. 2015), vectorised with numpy.
+
+Conventions, all shared with PySpike 0.9 (the tests hold the two to 1e-12):
+
+- Spikes outside the edges [t0, t1] are dropped; duplicate times within a train count once.
+- Each spike's coincidence window is half its shortest neighbouring inter-spike interval, in
+  either train: tau = min(isi_a(i-1), isi_a(i), isi_b(j-1), isi_b(j)) / 2. A missing neighbour
+  (the first or last spike of a train) counts as an interval of the whole width t1 - t0.
+- A spike coincides with the latest earlier spike of the other train when their distance is
+  strictly below tau; spikes at exactly equal times always coincide. No spike can coincide
+  twice (both windows would have to cover the interval between two neighbours).
+- The value is the number of coincident spikes over the number of spikes: two empty trains give
+  1.0, one empty train gives 0.0.
+
+PySpike differs in one documented place: it also keeps spikes up to 1e-6 outside the edges.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def spike_sync(train_a, train_b, edges: tuple[float, float]) -> float:
+    """The SPIKE-synchronization of two spike trains on the interval ``edges``."""
+    t0, t1 = float(edges[0]), float(edges[1])
+    if not t1 > t0:
+        raise ValueError(f"edges must satisfy t0 < t1, got {edges!r}")
+    a, b = _reconcile(train_a, t0, t1), _reconcile(train_b, t0, t1)
+    total = a.size + b.size
+    if total == 0:
+        return 1.0
+    width = t1 - t0
+    tau_a, tau_b = _half_isi(a, width), _half_isi(b, width)
+    equal = np.intersect1d(a, b, assume_unique=True).size
+    coincident = _after(a, tau_a, b, tau_b) + _after(b, tau_b, a, tau_a) + 2 * equal
+    return coincident / total
+
+
+def _reconcile(train, t0: float, t1: float) -> np.ndarray:
+    times = np.unique(np.asarray(train, dtype=np.float64).ravel())
+    return times[(times >= t0) & (times <= t1)]
+
+
+def _half_isi(times: np.ndarray, width: float) -> np.ndarray:
+    """Half the shorter of each spike's two inter-spike intervals (the edge: the whole width)."""
+    isi = np.diff(times)
+    before = np.concatenate(([width], isi))
+    after = np.concatenate((isi, [width]))
+    return np.minimum(before, after) / 2.0
+
+
+def _after(x: np.ndarray, tau_x: np.ndarray, y: np.ndarray, tau_y: np.ndarray) -> int:
+    """How many spikes of x coincide with the latest strictly earlier spike of y."""
+    if y.size == 0:
+        return 0
+    j = np.searchsorted(y, x, side="left") - 1
+    has_earlier = j >= 0
+    j = np.where(has_earlier, j, 0)
+    gap = x - y[j]
+    tau = np.minimum(tau_x, tau_y[j])
+    return int(np.count_nonzero(has_earlier & (gap < tau)))

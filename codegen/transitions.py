@@ -1,0 +1,46 @@
+"""Gait-transition lookup tables (the paper's Tables 2-6) and the jump rule.
+
+A gait state (one raster column) is read as a spike train whose spike times are the indices of
+its active neurons, on the interval [0, N]. For every state of the current gait, the target
+state with the highest SPIKE-synchronization is selected, the lowest phase on ties. If gait A
+has just emitted phase p and gait B is requested, the next emitted state is B at the selected
+phase, with B's periodic potentials there, and B continues from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .robot import Gait, Robot
+from .spike_sync import spike_sync
+
+
+@dataclass(frozen=True)
+class TransitionTable:
+    source: str
+    target: str
+    values: tuple[tuple[float, ...], ...]  # values[source phase][target phase]
+    selected: tuple[int, ...]  # selected[source phase] = target phase
+
+    @property
+    def key(self) -> str:
+        return f"{self.source}->{self.target}"
+
+
+def state_train(spikes) -> list[int]:
+    return [i for i, z in enumerate(spikes) if z]
+
+
+def transition_table(source: Gait, target: Gait, size: int) -> TransitionTable:
+    values = tuple(
+        tuple(spike_sync(state_train(a), state_train(b), edges=(0, size)) for b in target.raster)
+        for a in source.raster)
+    selected = tuple(row.index(max(row)) for row in values)  # index() finds the first maximum
+    return TransitionTable(source.name, target.name, values, selected)
+
+
+def transition_tables(robot: Robot) -> dict[str, TransitionTable]:
+    """Every ordered pair of distinct gaits, keyed "source->target", in gait order."""
+    size = robot.network.size
+    tables = (transition_table(a, b, size) for a in robot.gaits for b in robot.gaits if a is not b)
+    return {table.key: table for table in tables}

@@ -1,0 +1,50 @@
+// The robot as the runtime sees it: the generated constants, the types of the generated
+// tables, and the guard that refuses generated code from another runtime version.
+#pragma once
+
+#include <stdint.h>
+#include <avr/pgmspace.h>
+
+#include "scpg_robot.h"
+
+#define SCPG_RUNTIME_API 1
+#define SCPG_FIRMWARE_VERSION "0.1.0"
+#define SCPG_LOG_PROTOCOL 1
+
+#if !defined(SCPG_GENERATED_API) || SCPG_GENERATED_API != SCPG_RUNTIME_API
+#error "scpg_robot.h was generated for another runtime version: regenerate it (make firmware)"
+#endif
+
+// One emitted network state: the potentials that produced it and its spike vector.
+struct NetworkState {
+  int16_t v[SCPG_NEURONS];
+  uint16_t spikes;  // bit i = neuron i
+};
+
+// A step period as Timer1 CTC segments (see step_clock.h), with a fractional tick.
+struct StepPeriod {
+  uint8_t segments;
+  uint16_t segment_top;  // OCR1A for all but the last segment
+  uint16_t last_top;     // OCR1A for the last segment, before the carried tick
+  uint32_t remainder;    // the fraction remainder / divisor of a tick, accumulated
+  uint32_t divisor;
+};
+
+// A servo's PCA9685 OFF tick while its neuron rests and while it spikes.
+struct ServoTicks {
+  uint16_t rest;
+  uint16_t spike;
+};
+
+extern const uint16_t scpg_initial_spikes[SCPG_GAITS] PROGMEM;
+extern const uint8_t scpg_gait_period[SCPG_GAITS] PROGMEM;
+extern const uint8_t scpg_gait_first_state[SCPG_GAITS] PROGMEM;
+extern const NetworkState scpg_periodic_states[SCPG_PERIODIC_STATES] PROGMEM;
+extern const uint8_t scpg_jump[SCPG_GAITS][SCPG_GAITS][SCPG_MAX_PERIOD] PROGMEM;
+extern const StepPeriod scpg_step_periods[SCPG_GAITS] PROGMEM;
+extern const uint16_t scpg_terrain_boundary[SCPG_TERRAINS - 1] PROGMEM;
+extern const uint16_t scpg_terrain_up[SCPG_TERRAINS - 1] PROGMEM;
+extern const uint16_t scpg_terrain_down[SCPG_TERRAINS - 1] PROGMEM;
+extern const uint8_t scpg_terrain_gait[SCPG_TERRAINS] PROGMEM;
+extern const uint8_t scpg_channel_neuron[16] PROGMEM;
+extern const ServoTicks scpg_servo_ticks[SCPG_NEURONS] PROGMEM;

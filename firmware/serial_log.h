@@ -1,0 +1,22 @@
+// The serial log, protocol 1: one ASCII line per record, each ending in "*HH\n" where HH is the
+// CRC-8 (polynomial 0x07, initial 0) of every byte before the '*'.
+//
+//   H,<protocol>,<firmware version>,<description hash>
+//   S,<step>,<gait>,<phase>,<spikes>,<fsr mean>,<terrain>,<transition>,<t_us>
+//   E,<step>,<what>,<detail>
+//
+// <spikes> is one '0'/'1' per neuron, neuron 0 first. A record is at most 61 bytes, so it always
+// fits the 64-byte Serial transmit buffer: logging never waits, and never delays a step.
+#pragma once
+
+#include <stdint.h>
+
+#include "gait.h"
+
+// Open the port at SCPG_SERIAL_BAUD and write the header record.
+void log_begin();
+
+void log_step(uint32_t step, const Gait &g, uint16_t fsr, uint8_t terrain, uint32_t t_us);
+
+// An error record, e.g. ("i2c", Wire status) or ("overrun", missed boundaries).
+void log_error(uint32_t step, const char *what, uint8_t detail);

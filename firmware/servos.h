@@ -1,0 +1,12 @@
+// The servos, through a PCA9685 16-channel PWM driver on I2C.
+#pragma once
+
+#include <stdint.h>
+
+// Start the I2C bus (with a timeout, so a missing or stuck driver never hangs the firmware).
+void servos_begin();
+
+// Show one step's spikes: after a reset or a failure, the driver's init sequence and every
+// channel; otherwise only the channels whose neuron changed. Returns the Wire status of the
+// first failed transaction (0: all written); a failure re-initialises at the next step.
+uint8_t servos_show(uint16_t spikes);

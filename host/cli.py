@@ -1,0 +1,247 @@
+"""The `scpg` command. Each subcommand is a thin wrapper over a function a test can call."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from scpg.codegen import __version__
+from scpg.codegen.robot import RobotError, load_robot
+
+EXIT_OK, EXIT_FAIL, EXIT_UNUSABLE = 0, 1, 2
+
+
+def _robot_arg(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", metavar="ROBOT.toml", help="robot description "
+                        "(default: the paper's hexapod)")
+
+
+def cmd_check(args) -> int:
+    from scpg.codegen.check import prove, report
+
+    try:
+        robot = load_robot(args.robot_file)
+        proof = prove(robot)
+    except RobotError as exc:
+        print(f"scpg check: FAILED\n{exc}", file=sys.stderr)
+        return EXIT_FAIL
+    print(report(proof, args.robot_file or "default hexapod"))
+    return EXIT_OK
+
+
+def cmd_tables(args) -> int:
+    from scpg.codegen.transitions import transition_tables
+
+    from .views import format_table
+
+    tables = transition_tables(load_robot(args.robot))
+    if args.json:
+        print(json.dumps({key: {"values": [list(row) for row in t.values],
+                                "selected": list(t.selected)} for key, t in tables.items()},
+                         indent=1))
+    else:
+        print("\n\n".join(format_table(t) for t in tables.values()))
+    return EXIT_OK
+
+
+def _gait_name(robot, name: str, option: str) -> str:
+    names = [gait.name for gait in robot.gaits]
+    if name not in names:
+        raise RobotError(option, f"{name!r} is not a gait of this robot ({', '.join(names)})")
+    return name
+
+
+def cmd_simulate(args) -> int:
+    from scpg.codegen.controller import simulate
+
+    from .views import format_raster
+
+    robot = load_robot(args.robot)
+    switches = {}
+    for spec in args.switch:
+        step, _, gait = spec.partition(":")
+        if not step.isdigit() or not gait:
+            raise RobotError("--switch", f"{spec!r} is not STEP:GAIT (e.g. 7:jog)")
+        switches[int(step)] = _gait_name(robot, gait, "--switch")
+    emitted = simulate(robot, _gait_name(robot, args.gait, "--gait"), args.steps, switches)
+    print(f"{args.gait} from its initial vector (V = 0), fixed-point golden model; "
+          "'#' spike, '|' first step after a transition")
+    print(format_raster(robot, emitted))
+    return EXIT_OK
+
+
+def cmd_plot(args) -> int:
+    from . import plot
+
+    robot = load_robot(args.robot)
+    if args.log:
+        from .report import load_run
+
+        run = load_run(args.log, robot)
+        fig = plot.run_figure(robot, run.emitted, run.terrains, f"{args.log}: {len(run.emitted)} steps")
+    elif args.transition:
+        source, _, rest = args.transition.partition("@")
+        phase, _, target = rest.partition(":")
+        if not phase.isdigit():
+            raise RobotError("--transition", f"{args.transition!r} is not SOURCE@PHASE:TARGET "
+                             "(e.g. jog@0:run)")
+        source, target = _gait_name(robot, source, "--transition"), _gait_name(robot, target, "--transition")
+        if int(phase) >= robot.gait(source).period:
+            raise RobotError("--transition", f"{source} has phases 0..{robot.gait(source).period - 1}")
+        fig = plot.transition_figure(robot, source, int(phase), target)
+    else:
+        fig = plot.gaits_figure(robot)
+    plot.save(fig, args.out)
+    print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def cmd_generate(args) -> int:
+    from scpg.codegen.render import write_generated
+
+    for path in write_generated(load_robot(args.robot), Path(args.out)):
+        print(f"generated {path}")
+    return EXIT_OK
+
+
+def cmd_export_sketch(args) -> int:
+    from scpg.codegen.render import export_sketch
+
+    sketch = Path(args.dir)
+    files = export_sketch(load_robot(args.robot), sketch)
+    print(f"wrote {len(files)} files to {sketch}/; open {sketch / (sketch.name + '.ino')} "
+          "in the Arduino IDE (board: Arduino UNO)")
+    return EXIT_OK
+
+
+def cmd_sim(args) -> int:
+    from .scenario import ScenarioError, parse_scenario
+    from .sim import SimError, run_sim
+
+    robot = load_robot(args.robot)
+    try:
+        scenario = parse_scenario(Path(args.scenario).read_text(), robot, args.scenario)
+        run = run_sim(robot, scenario, args.seconds, Path(args.out), elf=Path(args.elf),
+                      harness=Path(args.harness), pca9685=not args.no_pca9685, pty=args.pty)
+    except (OSError, ScenarioError, SimError) as exc:
+        print(f"scpg sim: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    print(f"simulated {args.seconds:g} s of {args.elf}: {run.uart}, {run.i2c}, {run.trace}")
+    return EXIT_OK
+
+
+def cmd_verify(args) -> int:
+    from .i2clog import read_i2c_log
+    from .logformat import read_log
+    from .verify import Unusable, format_report, verify
+
+    robot = load_robot(args.robot)
+    try:
+        log = read_log(args.log, robot.network.size)
+        i2c = read_i2c_log(args.i2c) if args.i2c else None
+        result = verify(log, robot, force=args.force, i2c=i2c)
+    except (OSError, Unusable) as exc:
+        print(f"scpg verify: {args.log}: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    print(format_report(result, args.log))
+    return EXIT_OK if result.ok else EXIT_FAIL
+
+
+def cmd_report(args) -> int:
+    from .logformat import read_log
+    from .report import build_report, format_report
+    from .verify import Unusable
+
+    robot = load_robot(args.robot)
+    try:
+        report = build_report(read_log(args.log, robot.network.size), robot, force=args.force)
+    except (OSError, Unusable) as exc:
+        print(f"scpg report: {args.log}: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    print(json.dumps(report, indent=1) if args.json else format_report(report, args.log))
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="scpg", description="Spiking central pattern "
+                                     "generator to verified Arduino UNO firmware.")
+    parser.add_argument("--version", action="version", version=f"scpg {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("check", help="validate a description and prove its gaits and transitions")
+    p.add_argument("robot_file", nargs="?", metavar="ROBOT.toml")
+    p.set_defaults(func=cmd_check)
+
+    p = sub.add_parser("tables", help="print the transition tables (Tables 2-6)")
+    _robot_arg(p)
+    p.add_argument("--json", action="store_true", help="one JSON object keyed 'source->target'")
+    p.set_defaults(func=cmd_tables)
+
+    p = sub.add_parser("simulate", help="print the raster the golden model generates")
+    _robot_arg(p)
+    p.add_argument("--gait", required=True)
+    p.add_argument("--steps", type=int, default=12)
+    p.add_argument("--switch", action="append", default=[], metavar="STEP:GAIT",
+                   help="request GAIT at STEP (repeatable); it takes effect at the next step")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("plot", help="PNG rasters: the gaits (Fig. 4), a transition (Fig. 8) or a log")
+    _robot_arg(p)
+    p.add_argument("log", nargs="?", metavar="LOG", help="a log from `scpg sim` or `scpg capture`")
+    p.add_argument("--transition", metavar="SOURCE@PHASE:TARGET", help="e.g. jog@0:run")
+    p.add_argument("--out", required=True, metavar="FILE.png")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("generate", help="render the firmware's generated headers")
+    _robot_arg(p)
+    p.add_argument("--out", default="build/generated", metavar="DIR")
+    p.set_defaults(func=cmd_generate)
+
+    p = sub.add_parser("export-sketch", help="write a self-contained Arduino IDE sketch folder")
+    _robot_arg(p)
+    p.add_argument("dir", metavar="DIR", help="the sketch folder (its name names the .ino)")
+    p.set_defaults(func=cmd_export_sketch)
+
+    p = sub.add_parser("sim", help="run the firmware ELF on the simavr harness")
+    _robot_arg(p)
+    p.add_argument("--scenario", required=True, metavar="FILE", help="what the FSR sees over time")
+    p.add_argument("--seconds", required=True, type=float, help="simulated time")
+    p.add_argument("--out", required=True, metavar="DIR", help="writes uart.log, i2c.log, trace.log")
+    p.add_argument("--elf", default="build/firmware/scpg.elf")
+    p.add_argument("--harness", default="build/sim/scpg-simavr")
+    p.add_argument("--no-pca9685", action="store_true", help="leave the servo driver off the bus")
+    p.add_argument("--pty", metavar="PATH", help="also expose the UART as a serial port at PATH "
+                   "(waits for it to be opened; runs in real time)")
+    p.set_defaults(func=cmd_sim)
+
+    p = sub.add_parser("verify", help="compare a log with the golden model, bit for bit")
+    _robot_arg(p)
+    p.add_argument("log", metavar="UART_LOG")
+    p.add_argument("--i2c", metavar="I2C_LOG", help="the simulator's I2C log: check servo writes too")
+    p.add_argument("--force", action="store_true", help="check a log of another description")
+    p.set_defaults(func=cmd_verify)
+
+    p = sub.add_parser("report", help="stepping times (Table 7), transitions, SPIKE-sync of a log")
+    _robot_arg(p)
+    p.add_argument("log", metavar="LOG")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--force", action="store_true", help="report on a log of another description")
+    p.set_defaults(func=cmd_report)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except RobotError as exc:
+        print(f"scpg {args.command}: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    except BrokenPipeError:  # e.g. `scpg tables | head`
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

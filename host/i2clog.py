@@ -1,0 +1,67 @@
+"""The simulator harness's I2C log: what reached the PCA9685's registers, step by step.
+
+Lines (cycle first): ``STEP`` where a step begins, ``TX aa`` an acknowledged write transaction,
+``W rr vv`` a register write (``ignored`` appended when it had no effect), ``NACK aa``, ``PWM f``
+(the output frequency when the chip wakes), ``RX aa`` / ``R rr vv`` for reads.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass
+class Transaction:
+    cycle: int
+    address: int
+    writes: list[tuple[int, int]] = field(default_factory=list)  # (register, value)
+    ignored: list[tuple[int, int]] = field(default_factory=list)
+
+
+@dataclass
+class Step:
+    cycle: int
+    transactions: list[Transaction] = field(default_factory=list)
+    nacks: int = 0
+
+
+@dataclass
+class I2cLog:
+    steps: list[Step]  # steps[n] = what happened from the n-th STEP mark to the next
+    before_first_step: list[Transaction]
+    problems: list[str]
+    pwm_hz: list[float]
+
+
+def read_i2c_log(path) -> I2cLog:
+    steps, before, problems, pwm = [], [], [], []
+    current: Transaction | None = None
+    with open(path, encoding="ascii", errors="replace") as handle:
+        for number, line in enumerate(handle, start=1):
+            words = line.split()
+            if not words or words[0].startswith("#"):
+                continue
+            try:
+                cycle, event = int(words[0]), words[1]
+                if event == "STEP":
+                    steps.append(Step(cycle))
+                    current = None
+                elif event in ("TX", "RX"):
+                    current = Transaction(cycle, int(words[2], 16))
+                    (steps[-1].transactions if steps else before).append(current)
+                elif event == "W":
+                    write = (int(words[2], 16), int(words[3], 16))
+                    if current is None:
+                        raise ValueError("register write outside a transaction")
+                    (current.ignored if words[4:] == ["ignored"] else current.writes).append(write)
+                elif event == "NACK":
+                    if steps:
+                        steps[-1].nacks += 1
+                    current = None
+                elif event == "PWM":
+                    pwm.append(float(words[2]))
+                elif event != "R":
+                    raise ValueError(f"unknown event {event!r}")
+            except (IndexError, ValueError) as exc:
+                problems.append(f"line {number}: {exc}: {line.strip()[:60]!r}")
+    return I2cLog(steps, before, problems, pwm)

@@ -1,0 +1,222 @@
+"""The serial log, protocol 1: one parser for every log, from the simulator or a real board.
+
+A device line is ``<record>*HH`` where HH is the CRC-8 (polynomial 0x07, initial 0, the
+avr-libc ``_crc8_ccitt_update``) of every byte of ``<record>``:
+
+    H,<protocol>,<firmware version>,<description hash>
+    S,<step>,<gait>,<phase>,<spikes>,<fsr mean>,<terrain>,<transition>,<t_us>
+    E,<step>,<what>,<detail>
+
+`scpg capture` prefixes every line with the host's monotonic clock in seconds (``12.345678 ``)
+and adds host notes as ``#`` lines, e.g. ``# gap 12.345678 15.012345 reconnected``.
+
+A line that cannot be used is reported with its line number and skipped; the rest of the log
+is still read. A last line without its end of line is reported as truncated.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+PROTOCOL = 1
+_CRC_TABLE = []
+for _byte in range(256):
+    _crc = _byte
+    for _ in range(8):
+        _crc = ((_crc << 1) ^ 0x07) & 0xFF if _crc & 0x80 else (_crc << 1) & 0xFF
+    _CRC_TABLE.append(_crc)
+del _byte, _crc
+
+_HOST_TIME = re.compile(r"(\d+\.\d{6}) (.*)", re.S)
+_DEVICE = re.compile(r"([A-Z]),([ -~]*)\*([0-9A-F]{2})")
+_HASH = re.compile(r"[0-9a-f]{16}")
+_SPIKES = re.compile(r"[01]{1,16}")
+UINT32 = 2**32 - 1
+
+
+def crc8(data: bytes) -> int:
+    crc = 0
+    for byte in data:
+        crc = _CRC_TABLE[crc ^ byte]
+    return crc
+
+
+def device_line(record: str) -> str:
+    """A record as the firmware writes it, with its CRC and end of line."""
+    return f"{record}*{crc8(record.encode('ascii')):02X}\n"
+
+
+@dataclass(frozen=True)
+class Header:
+    line: int
+    host_time: float | None
+    protocol: int
+    firmware: str
+    robot_hash: str
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    line: int
+    host_time: float | None
+    step: int
+    gait: int
+    phase: int
+    spikes: tuple[int, ...]
+    fsr: int
+    terrain: int
+    transition: bool
+    t_us: int
+
+
+@dataclass(frozen=True)
+class ErrorRecord:
+    line: int
+    host_time: float | None
+    step: int
+    what: str
+    detail: int
+
+
+@dataclass(frozen=True)
+class Gap:
+    """A stretch the host could not receive (cable pulled, port lost), from `scpg capture`."""
+
+    line: int
+    start: float
+    end: float
+    reason: str
+
+
+@dataclass(frozen=True)
+class BadLine:
+    line: int
+    text: str
+    problem: str
+
+    def __str__(self) -> str:
+        return f"line {self.line}: {self.problem}: {self.text[:80]!r}"
+
+
+Record = Header | StepRecord | ErrorRecord | Gap
+
+
+@dataclass
+class Log:
+    records: list[Record]
+    bad: list[BadLine]
+    truncated: BadLine | None  # the last line, when it has no end of line
+
+    @property
+    def headers(self) -> list[Header]:
+        return [r for r in self.records if isinstance(r, Header)]
+
+    @property
+    def steps(self) -> list[StepRecord]:
+        return [r for r in self.records if isinstance(r, StepRecord)]
+
+    @property
+    def errors(self) -> list[ErrorRecord]:
+        return [r for r in self.records if isinstance(r, ErrorRecord)]
+
+
+class _Bad(Exception):
+    pass
+
+
+def _uint(text: str, name: str, high: int = UINT32) -> int:
+    if not text.isdigit() or (len(text) > 1 and text[0] == "0"):
+        raise _Bad(f"{name} {text!r} is not a decimal number")
+    value = int(text)
+    if value > high:
+        raise _Bad(f"{name} {value} is above {high}")
+    return value
+
+
+def _fields(body: str, count: int, kind: str) -> list[str]:
+    fields = body.split(",")
+    if len(fields) != count:
+        raise _Bad(f"{kind} record has {len(fields)} fields, not {count}")
+    return fields
+
+
+def _record(kind: str, body: str, line: int, host_time: float | None, neurons: int | None) -> Record:
+    if kind == "H":
+        protocol, firmware, digest = _fields(body, 3, "header")
+        if not _HASH.fullmatch(digest):
+            raise _Bad(f"description hash {digest!r} is not 16 hex digits")
+        return Header(line, host_time, _uint(protocol, "protocol", 255), firmware, digest)
+    if kind == "S":
+        step, gait, phase, spikes, fsr, terrain, transition, t_us = _fields(body, 8, "step")
+        if not _SPIKES.fullmatch(spikes) or (neurons is not None and len(spikes) != neurons):
+            raise _Bad(f"spikes {spikes!r} are not {neurons or '1..16'} characters of 0 and 1")
+        if transition not in ("0", "1"):
+            raise _Bad(f"transition marker {transition!r} is not 0 or 1")
+        return StepRecord(line, host_time, _uint(step, "step"), _uint(gait, "gait", 255),
+                          _uint(phase, "phase", 255), tuple(map(int, spikes)),
+                          _uint(fsr, "fsr mean", 1023), _uint(terrain, "terrain", 255),
+                          transition == "1", _uint(t_us, "t_us"))
+    if kind == "E":
+        step, what, detail = _fields(body, 3, "error")
+        if not what.isalnum():
+            raise _Bad(f"error kind {what!r} is not a word")
+        return ErrorRecord(line, host_time, _uint(step, "step"), what, _uint(detail, "detail", 255))
+    raise _Bad(f"unknown record type {kind!r}")
+
+
+def _host_note(text: str, line: int) -> Gap | None:
+    words = text[1:].split(maxsplit=3)
+    if words[:1] != ["gap"]:
+        return None  # another note: informative only
+    try:
+        return Gap(line, float(words[1]), float(words[2]), words[3] if len(words) > 3 else "")
+    except (IndexError, ValueError):
+        raise _Bad("gap note is not '# gap START END [reason]'") from None
+
+
+def parse_line(raw: bytes, line: int, neurons: int | None = None) -> Record | BadLine | None:
+    """One line without its end of line: a record, a bad line, or None for a host note."""
+    try:
+        text = raw.decode("ascii")
+    except UnicodeDecodeError:
+        return BadLine(line, raw.decode("ascii", "replace"), "not ASCII")
+    host_time = None
+    match = _HOST_TIME.fullmatch(text)
+    if match:
+        host_time, text = float(match.group(1)), match.group(2)
+    try:
+        if text.startswith("#"):
+            return _host_note(text, line)
+        device = _DEVICE.fullmatch(text)
+        if not device:
+            raise _Bad("not a record (expected 'X,...*HH')")
+        kind, body, check = device.groups()
+        want = crc8(text[:-3].encode("ascii"))
+        if int(check, 16) != want:
+            raise _Bad(f"integrity check {check} is wrong (CRC-8 of the record is {want:02X})")
+        return _record(kind, body, line, host_time, neurons)
+    except _Bad as problem:
+        return BadLine(line, text, str(problem))
+
+
+def parse_log(data: bytes, neurons: int | None = None) -> Log:
+    lines = data.split(b"\n")
+    tail = lines.pop()  # what follows the last end of line: empty for a complete log
+    records, bad = [], []
+    for number, raw in enumerate(lines, start=1):
+        parsed = parse_line(raw, number, neurons)
+        if isinstance(parsed, BadLine):
+            bad.append(parsed)
+        elif parsed is not None:
+            records.append(parsed)
+    truncated = None
+    if tail:
+        truncated = BadLine(len(lines) + 1, tail.decode("ascii", "replace"),
+                            "truncated: the log ends inside this line")
+    return Log(records, bad, truncated)
+
+
+def read_log(path, neurons: int | None = None) -> Log:
+    with open(path, "rb") as handle:
+        return parse_log(handle.read(), neurons)

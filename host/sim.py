@@ -1,0 +1,89 @@
+"""Run the real firmware ELF on the simavr harness (host/sim/scpg_simavr.c).
+
+The harness runs the ATmega328P cycle by cycle, feeds the FSR's ADC channel from a scenario,
+answers as a PCA9685 on I2C, and writes three files into the output folder: ``uart.log`` (the
+exact serial bytes), ``i2c.log`` (every PCA9685 register write, split into steps) and
+``trace.log`` (the firmware's GPIOR trace points with their CPU cycles).
+"""
+
+from __future__ import annotations
+
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from scpg.codegen.robot import Robot
+
+from .scenario import Scenario, adc_schedule
+
+DEFAULT_HARNESS = Path("build/sim/scpg-simavr")
+DEFAULT_ELF = Path("build/firmware/scpg.elf")
+
+
+class SimError(RuntimeError):
+    pass
+
+
+@dataclass(frozen=True)
+class SimRun:
+    out: Path
+
+    @property
+    def uart(self) -> Path:
+        return self.out / "uart.log"
+
+    @property
+    def i2c(self) -> Path:
+        return self.out / "i2c.log"
+
+    @property
+    def trace(self) -> Path:
+        return self.out / "trace.log"
+
+
+def check_elf(elf: Path, robot: Robot) -> None:
+    """Refuse an ELF built from another description: its header carries the hash."""
+    if not elf.is_file():
+        raise SimError(f"{elf} does not exist: build it with `make firmware`")
+    if robot.digest.encode() not in elf.read_bytes():
+        raise SimError(f"{elf} was not built from this description ({robot.digest}); "
+                       "rebuild it with `make firmware ROBOT=...`")
+
+
+def harness_command(harness: Path, elf: Path, run: SimRun, schedule: Path, seconds: float,
+                    pca9685: bool, pty: str | None, pty_unplug: str | None,
+                    address: int) -> list[str]:
+    command = [str(harness), "--elf", str(elf), "--seconds", f"{seconds:g}",
+               "--uart", str(run.uart), "--i2c", str(run.i2c), "--trace", str(run.trace),
+               "--adc", str(schedule), "--pca9685-address", f"0x{address:02x}"]
+    if not pca9685:
+        command.append("--no-pca9685")
+    if pty:
+        command += ["--pty", pty]
+    if pty_unplug:
+        command += ["--pty-unplug", pty_unplug]
+    return command
+
+
+def prepare(robot: Robot, scenario: Scenario, seconds: float, out: Path,
+            elf: Path = DEFAULT_ELF, harness: Path = DEFAULT_HARNESS, pca9685: bool = True,
+            pty: str | None = None, pty_unplug: str | None = None) -> tuple[list[str], SimRun]:
+    """Check the inputs, write the ADC schedule; the harness command and where it writes."""
+    check_elf(elf, robot)
+    if not harness.is_file():
+        raise SimError(f"{harness} does not exist: build it with `make sim`")
+    out.mkdir(parents=True, exist_ok=True)
+    run = SimRun(out)
+    schedule = out / "adc_schedule.txt"
+    schedule.write_text(adc_schedule(scenario, robot.board.cpu_hz))
+    return harness_command(harness, elf, run, schedule, seconds, pca9685, pty, pty_unplug,
+                           robot.pca9685.address), run
+
+
+def run_sim(robot: Robot, scenario: Scenario, seconds: float, out: Path, **options) -> SimRun:
+    """Run the harness to the end (with a pty: until the simulated time has passed)."""
+    command, run = prepare(robot, scenario, seconds, out, **options)
+    done = subprocess.run(command, stderr=subprocess.PIPE, text=True)
+    if done.returncode != 0:
+        raise SimError(f"the harness failed (exit {done.returncode}): {done.stderr.strip()}")
+    return run

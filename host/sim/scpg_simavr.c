@@ -1,0 +1,801 @@
+/*
+ * scpg-simavr: run an scpg firmware ELF on a simulated Arduino UNO
+ * (ATmega328P, 16 MHz) with libsimavr, and record what it does.
+ *
+ * Why not simavr's own command line tool? It prints the UART line by line to
+ * stderr in colour, turns control bytes into '.', never prints a last line
+ * without '\n', has no cycle limit and always exits 0. The project needs
+ * exact UART bytes, a cycle limit, an exit status, and a few models around
+ * the chip, so this small harness drives libsimavr itself:
+ *
+ *   - UART0: every transmitted byte, exactly, to a file (and optionally to a
+ *     pseudo-terminal paced to wall-clock time, so host tools can talk to
+ *     the "board" as to a serial port; a USB unplug can be simulated).
+ *   - I2C: an NXP PCA9685 PWM driver (the servo board) modelled as a TWI
+ *     slave; every transaction and register write goes to a text log.
+ *   - GPIOR0..2: the firmware's cycle-exact trace points go to a text log.
+ *   - ADC0: voltages from a schedule file, with deterministic noise.
+ *
+ * Build: cc -O2 -std=gnu11 -Wall -Wextra -Werror -I/usr/include/simavr \
+ *           scpg_simavr.c -o scpg-simavr -lsimavr -lelf -lutil -lm
+ * Run scpg-simavr --help for the options and file formats.
+ */
+#include <errno.h>
+#include <fcntl.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <math.h>
+#include <pty.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <avr_adc.h>
+#include <avr_twi.h>
+#include <avr_uart.h>
+#include <sim_avr.h>
+#include <sim_cycle_timers.h>
+#include <sim_elf.h>
+#include <sim_io.h>
+
+#define PROG "scpg-simavr"
+#define CPU_HZ 16000000u
+#define FLUSH_PERIOD_CYCLES (CPU_HZ / 10) /* flush outputs every 100 ms */
+#define PACE_PERIOD_CYCLES (CPU_HZ / 1000) /* compare with the wall clock every 1 ms */
+#define PACE_MAX_SLEEP_NS 2000000L         /* sleep in steps of at most 2 ms */
+#define PTY_POLL_NS 10000000L              /* poll for a pty client every 10 ms */
+#define PTY_SETTLE_NS 100000000L           /* let the client finish opening the port */
+#define AVCC_MV 5000
+
+/* ATmega328P data-space addresses of the general purpose I/O registers. */
+static const avr_io_addr_t gpior_addr[3] = {0x3E, 0x4A, 0x4B};
+
+static const char usage_text[] =
+    "usage: " PROG " --elf FILE --seconds S --uart OUT --i2c OUT --trace OUT\n"
+    "       [--adc SCHEDULE] [--no-pca9685] [--pca9685-address 0x40]\n"
+    "       [--pty PATH] [--pty-unplug AT:SECONDS]\n"
+    "\n"
+    "Runs FILE on a simulated ATmega328P at 16 MHz until S simulated seconds\n"
+    "have passed or the firmware stops (cli + sleep). Exit status: 0 time up or\n"
+    "firmware stopped, 1 simulated CPU crashed, 2 usage or I/O error.\n"
+    "\n"
+    "  --elf FILE          firmware to run\n"
+    "  --seconds S         simulated time limit (may be fractional)\n"
+    "  --uart OUT          every byte sent on UART0, exactly\n"
+    "  --i2c OUT           I2C log: '# scpg-simavr i2c v1: cycle event ...', then\n"
+    "                      '<cycle> EVENT' lines: TX aa | RX aa | NACK aa (7-bit\n"
+    "                      address, hex), W rr vv [ignored] | R rr vv (register,\n"
+    "                      value, hex), PWM <Hz> when MODE1 wakes the PCA9685,\n"
+    "                      STEP when the firmware writes 1 to GPIOR0\n"
+    "  --trace OUT         GPIOR writes: '# scpg-simavr trace v1: cycle gpior value',\n"
+    "                      then '<cycle> <0|1|2> <value>' (decimal)\n"
+    "  --adc SCHEDULE      ADC0 input: optional 'seed N' line, then lines\n"
+    "                      '<start_cycle> <millivolts> <noise_sigma_mv>' sorted by\n"
+    "                      cycle; '#' comments; 0 mV before the first segment\n"
+    "  --no-pca9685        no I2C slave at all (every address is NACKed)\n"
+    "  --pca9685-address A 7-bit address of the PCA9685 (default 0x40)\n"
+    "  --pty PATH          also send the UART to a pseudo-terminal linked at PATH;\n"
+    "                      waits for a client to open it, then runs in real time\n"
+    "  --pty-unplug AT:SECONDS\n"
+    "                      at simulated time AT remove the pty, re-create it\n"
+    "                      SECONDS later (simulates pulling the USB cable)\n"
+    "  --help              this text\n";
+
+/* ---------------------------------------------------------------- options */
+
+struct options {
+    const char *elf, *uart, *i2c, *trace, *adc, *pty;
+    double seconds;
+    bool pca_enabled;
+    uint8_t pca_address;
+    bool unplug;
+    double unplug_at, unplug_for;
+};
+
+static void usage_error(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs(PROG ": ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputs("\n", stderr);
+    va_end(ap);
+    fputs(usage_text, stderr);
+    exit(2);
+}
+
+static bool parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    *out = strtod(s, &end);
+    return errno == 0 && end != s && *end == '\0' && isfinite(*out);
+}
+
+static bool parse_u64(const char *s, uint64_t *out)
+{
+    char *end;
+    if (*s < '0' || *s > '9')
+        return false;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    *out = v;
+    return errno == 0 && *end == '\0';
+}
+
+static void parse_unplug(const char *arg, struct options *o)
+{
+    char buf[128];
+    char *colon;
+    if (strlen(arg) >= sizeof buf || !(colon = strchr(strcpy(buf, arg), ':')))
+        usage_error("--pty-unplug wants AT:SECONDS, got '%s'", arg);
+    *colon = '\0';
+    if (!parse_double(buf, &o->unplug_at) || !parse_double(colon + 1, &o->unplug_for) ||
+        o->unplug_at < 0 || o->unplug_for <= 0)
+        usage_error("--pty-unplug wants AT:SECONDS (AT >= 0, SECONDS > 0), got '%s'", arg);
+    o->unplug = true;
+}
+
+static struct options parse_options(int argc, char **argv)
+{
+    enum { O_ELF = 1, O_SECONDS, O_UART, O_I2C, O_TRACE, O_ADC, O_NO_PCA,
+           O_PCA_ADDR, O_PTY, O_UNPLUG, O_HELP };
+    static const struct option longopts[] = {
+        {"elf", required_argument, NULL, O_ELF},
+        {"seconds", required_argument, NULL, O_SECONDS},
+        {"uart", required_argument, NULL, O_UART},
+        {"i2c", required_argument, NULL, O_I2C},
+        {"trace", required_argument, NULL, O_TRACE},
+        {"adc", required_argument, NULL, O_ADC},
+        {"no-pca9685", no_argument, NULL, O_NO_PCA},
+        {"pca9685-address", required_argument, NULL, O_PCA_ADDR},
+        {"pty", required_argument, NULL, O_PTY},
+        {"pty-unplug", required_argument, NULL, O_UNPLUG},
+        {"help", no_argument, NULL, O_HELP},
+        {NULL, 0, NULL, 0},
+    };
+    struct options o = {.seconds = -1, .pca_enabled = true, .pca_address = 0x40};
+    char *end;
+    long addr;
+    int c;
+
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+        switch (c) {
+        case O_ELF: o.elf = optarg; break;
+        case O_UART: o.uart = optarg; break;
+        case O_I2C: o.i2c = optarg; break;
+        case O_TRACE: o.trace = optarg; break;
+        case O_ADC: o.adc = optarg; break;
+        case O_PTY: o.pty = optarg; break;
+        case O_NO_PCA: o.pca_enabled = false; break;
+        case O_UNPLUG: parse_unplug(optarg, &o); break;
+        case O_SECONDS:
+            if (!parse_double(optarg, &o.seconds) || o.seconds <= 0 || o.seconds > 1e9)
+                usage_error("--seconds wants a positive number (at most 1e9), got '%s'",
+                            optarg);
+            break;
+        case O_PCA_ADDR:
+            addr = strtol(optarg, &end, 0);
+            if (end == optarg || *end != '\0' || addr < 0 || addr > 0x7F)
+                usage_error("--pca9685-address wants a 7-bit address, got '%s'", optarg);
+            o.pca_address = (uint8_t)addr;
+            break;
+        case O_HELP:
+            fputs(usage_text, stdout);
+            exit(0);
+        default:
+            usage_error("unknown option or missing argument: '%s'", argv[optind - 1]);
+        }
+    }
+    if (optind < argc)
+        usage_error("unexpected argument '%s'", argv[optind]);
+    if (!o.elf || o.seconds < 0 || !o.uart || !o.i2c || !o.trace)
+        usage_error("--elf, --seconds, --uart, --i2c and --trace are required");
+    if (o.unplug && !o.pty)
+        usage_error("--pty-unplug needs --pty");
+    return o;
+}
+
+/* ---------------------------------------------------------------- PCA9685 */
+
+enum {
+    PCA_MODE1 = 0x00,
+    PCA_MODE2 = 0x01,
+    PCA_PRE_SCALE = 0xFE,
+    PCA_MODE1_SLEEP = 0x10,
+    PCA_MODE1_AI = 0x20,
+    PCA_MODE1_ALLCALL = 0x01,
+};
+
+/* The register file and bus state of one PCA9685 (the NXP datasheet model
+ * reduced to what the firmware uses: pointer, auto-increment, SLEEP rules). */
+struct pca9685 {
+    bool enabled;
+    uint8_t address; /* 7-bit */
+    uint8_t reg[256];
+    uint8_t pointer;
+    enum { PCA_IDLE, PCA_WRITE_POINTER, PCA_WRITE_DATA, PCA_READ } state;
+    FILE *log;
+};
+
+static void pca_init(struct pca9685 *pca, bool enabled, uint8_t address, FILE *log)
+{
+    memset(pca, 0, sizeof *pca);
+    pca->enabled = enabled;
+    pca->address = address;
+    pca->reg[PCA_MODE1] = PCA_MODE1_SLEEP | PCA_MODE1_ALLCALL;
+    pca->reg[PCA_MODE2] = 0x04;
+    pca->reg[PCA_PRE_SCALE] = 0x1E;
+    pca->log = log;
+}
+
+static void pca_advance(struct pca9685 *pca)
+{
+    if (pca->reg[PCA_MODE1] & PCA_MODE1_AI)
+        pca->pointer++; /* wraps at 256 */
+}
+
+/* START + address byte (8-bit, R/W in bit 0). Returns true to ACK. */
+static bool pca_start(struct pca9685 *pca, avr_cycle_count_t cycle, uint8_t addr8)
+{
+    uint8_t addr = addr8 >> 1;
+    bool read = addr8 & 1;
+    if (!pca->enabled || addr != pca->address) {
+        pca->state = PCA_IDLE;
+        fprintf(pca->log, "%" PRIu64 " NACK %02X\n", cycle, addr);
+        return false;
+    }
+    pca->state = read ? PCA_READ : PCA_WRITE_POINTER;
+    fprintf(pca->log, "%" PRIu64 " %s %02X\n", cycle, read ? "RX" : "TX", addr);
+    return true;
+}
+
+/* One byte written by the master. Returns true to ACK. */
+static bool pca_write(struct pca9685 *pca, avr_cycle_count_t cycle, uint8_t byte)
+{
+    if (pca->state == PCA_WRITE_POINTER) {
+        pca->pointer = byte;
+        pca->state = PCA_WRITE_DATA;
+        return true;
+    }
+    if (pca->state != PCA_WRITE_DATA)
+        return false;
+
+    uint8_t r = pca->pointer;
+    uint8_t old_mode1 = pca->reg[PCA_MODE1];
+    bool ignored = r == PCA_PRE_SCALE && !(old_mode1 & PCA_MODE1_SLEEP);
+    if (!ignored)
+        pca->reg[r] = byte;
+    fprintf(pca->log, "%" PRIu64 " W %02X %02X%s\n", cycle, r, byte, ignored ? " ignored" : "");
+    if (r == PCA_MODE1 && (old_mode1 & PCA_MODE1_SLEEP) && !(byte & PCA_MODE1_SLEEP))
+        fprintf(pca->log, "%" PRIu64 " PWM %.2f\n", cycle,
+                25e6 / (4096.0 * (pca->reg[PCA_PRE_SCALE] + 1)));
+    pca_advance(pca);
+    return true;
+}
+
+/* One byte requested by the master in a read transaction. */
+static uint8_t pca_read(struct pca9685 *pca, avr_cycle_count_t cycle)
+{
+    uint8_t r = pca->pointer;
+    fprintf(pca->log, "%" PRIu64 " R %02X %02X\n", cycle, r, pca->reg[r]);
+    pca_advance(pca);
+    return pca->reg[r];
+}
+
+/* ---------------------------------------------------------------- ADC schedule */
+
+struct adc_segment {
+    uint64_t start_cycle;
+    double millivolts, sigma;
+};
+
+/* Piecewise constant ADC0 input with Gaussian noise from a seeded PRNG. */
+struct adc_schedule {
+    struct adc_segment *seg;
+    size_t count, current;
+    uint64_t rng; /* splitmix64 state */
+};
+
+static uint64_t splitmix64(uint64_t *state)
+{
+    uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+/* Standard normal deviate (Box-Muller, one of the pair). */
+static double gaussian(uint64_t *state)
+{
+    double u1 = ((splitmix64(state) >> 11) + 1) * 0x1p-53; /* (0, 1] */
+    double u2 = (splitmix64(state) >> 11) * 0x1p-53;       /* [0, 1) */
+    return sqrt(-2.0 * log(u1)) * cos(2.0 * M_PI * u2);
+}
+
+static bool adc_fail(const char *path, unsigned line, const char *what)
+{
+    fprintf(stderr, PROG ": %s:%u: %s\n", path, line, what);
+    return false;
+}
+
+static bool adc_parse_line(struct adc_schedule *s, const char *path, unsigned line,
+                           char *text, bool *seen_seed)
+{
+    char *tok[4], *save;
+    int n = 0;
+    char *hash = strchr(text, '#');
+    if (hash)
+        *hash = '\0';
+    for (char *t = strtok_r(text, " \t\r\n", &save); t; t = strtok_r(NULL, " \t\r\n", &save))
+        if (n < 4)
+            tok[n++] = t;
+        else
+            return adc_fail(path, line, "too many fields");
+    if (n == 0)
+        return true;
+
+    if (strcmp(tok[0], "seed") == 0) {
+        if (n != 2 || !parse_u64(tok[1], &s->rng))
+            return adc_fail(path, line, "expected 'seed N' (N an unsigned 64-bit integer)");
+        if (*seen_seed || s->count)
+            return adc_fail(path, line, "'seed' must come once, before the segments");
+        *seen_seed = true;
+        return true;
+    }
+
+    struct adc_segment seg;
+    if (n != 3 || !parse_u64(tok[0], &seg.start_cycle) ||
+        !parse_double(tok[1], &seg.millivolts) || !parse_double(tok[2], &seg.sigma) ||
+        seg.sigma < 0)
+        return adc_fail(path, line,
+                        "expected '<start_cycle> <millivolts> <noise_sigma_mv>' (sigma >= 0)");
+    if (s->count && seg.start_cycle <= s->seg[s->count - 1].start_cycle)
+        return adc_fail(path, line, "start cycles must increase");
+    struct adc_segment *grown = realloc(s->seg, (s->count + 1) * sizeof *grown);
+    if (!grown)
+        return adc_fail(path, line, "out of memory");
+    s->seg = grown;
+    s->seg[s->count++] = seg;
+    return true;
+}
+
+static bool adc_schedule_load(struct adc_schedule *s, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    char *text = NULL;
+    size_t cap = 0;
+    unsigned line = 0;
+    bool seen_seed = false, ok = true;
+
+    memset(s, 0, sizeof *s);
+    s->rng = 1;
+    if (!f) {
+        fprintf(stderr, PROG ": cannot read ADC schedule '%s': %s\n", path, strerror(errno));
+        return false;
+    }
+    while (ok && getline(&text, &cap, f) != -1)
+        ok = adc_parse_line(s, path, ++line, text, &seen_seed);
+    free(text);
+    fclose(f);
+    return ok;
+}
+
+/* Millivolts on ADC0 for a conversion starting at this cycle. */
+static uint32_t adc_schedule_sample(struct adc_schedule *s, avr_cycle_count_t cycle)
+{
+    while (s->current + 1 < s->count && s->seg[s->current + 1].start_cycle <= cycle)
+        s->current++;
+    if (s->count == 0 || s->seg[s->current].start_cycle > cycle)
+        return 0;
+    const struct adc_segment *seg = &s->seg[s->current];
+    double mv = seg->millivolts;
+    if (seg->sigma > 0)
+        mv += seg->sigma * gaussian(&s->rng);
+    long r = lround(mv);
+    return r < 0 ? 0 : r > AVCC_MV ? AVCC_MV : (uint32_t)r;
+}
+
+/* ---------------------------------------------------------------- pseudo-terminal */
+
+struct pty {
+    const char *link;   /* NULL: no pty */
+    int master;         /* -1 while unplugged */
+    char slave_name[128];
+    struct timespec start; /* wall clock when the CPU started */
+};
+
+static volatile sig_atomic_t stop_signal;
+
+static void on_signal(int sig)
+{
+    stop_signal = sig;
+}
+
+static void sleep_ns(long ns)
+{
+    struct timespec t = {.tv_sec = ns / 1000000000L, .tv_nsec = ns % 1000000000L};
+    nanosleep(&t, NULL);
+}
+
+static bool pty_link(const char *link, const char *target)
+{
+    struct stat st;
+    if (lstat(link, &st) == 0) {
+        if (!S_ISLNK(st.st_mode)) {
+            fprintf(stderr, PROG ": --pty %s exists and is not a symlink\n", link);
+            return false;
+        }
+        unlink(link);
+    }
+    if (symlink(target, link) != 0) {
+        fprintf(stderr, PROG ": cannot create symlink %s: %s\n", link, strerror(errno));
+        return false;
+    }
+    return true;
+}
+
+static void pty_unlink(const char *link)
+{
+    struct stat st;
+    if (lstat(link, &st) == 0 && S_ISLNK(st.st_mode))
+        unlink(link);
+}
+
+/* Create a raw pty, keep only the (non-blocking) master, link PATH to the slave. */
+static bool pty_open(struct pty *p)
+{
+    int slave;
+    struct termios tio;
+    if (openpty(&p->master, &slave, p->slave_name, NULL, NULL) != 0) {
+        fprintf(stderr, PROG ": openpty: %s\n", strerror(errno));
+        return false;
+    }
+    tcgetattr(slave, &tio);
+    cfmakeraw(&tio);
+    cfsetspeed(&tio, B115200);
+    tcsetattr(slave, TCSANOW, &tio);
+    close(slave);
+    fcntl(p->master, F_SETFL, fcntl(p->master, F_GETFL) | O_NONBLOCK);
+    if (!pty_link(p->link, p->slave_name)) {
+        close(p->master);
+        p->master = -1;
+        return false;
+    }
+    return true;
+}
+
+static void pty_close(struct pty *p)
+{
+    if (p->master >= 0)
+        close(p->master);
+    p->master = -1;
+    pty_unlink(p->link);
+}
+
+/* While nobody has the slave open, read() on the master fails with EIO. */
+static bool pty_wait_for_client(struct pty *p)
+{
+    char junk[256];
+    while (!stop_signal) {
+        if (read(p->master, junk, sizeof junk) >= 0 || errno == EAGAIN) {
+            sleep_ns(PTY_SETTLE_NS);
+            return true;
+        }
+        if (errno != EIO && errno != EINTR) {
+            fprintf(stderr, PROG ": reading the pty: %s\n", strerror(errno));
+            return false;
+        }
+        sleep_ns(PTY_POLL_NS);
+    }
+    return false;
+}
+
+static double seconds_since(const struct timespec *t0)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return (double)(now.tv_sec - t0->tv_sec) + (now.tv_nsec - t0->tv_nsec) * 1e-9;
+}
+
+/* ---------------------------------------------------------------- the harness */
+
+struct harness {
+    avr_t *avr;
+    FILE *uart_out, *i2c_out, *trace_out;
+    struct pca9685 pca;
+    avr_irq_t *twi_input;
+    struct adc_schedule adc;
+    avr_irq_t *adc0_input;
+    struct pty pty;
+    avr_cycle_count_t replug_cycles;
+    bool pty_failed;
+    bool time_up;
+};
+
+static void uart_hook(avr_irq_t *irq, uint32_t value, void *param)
+{
+    struct harness *h = param;
+    uint8_t byte = (uint8_t)value;
+    (void)irq;
+    putc(byte, h->uart_out);
+    if (h->pty.master >= 0 && write(h->pty.master, &byte, 1) != 1) {
+        /* EAGAIN/EIO: nobody is reading; drop the byte like a serial adapter */
+    }
+}
+
+static void twi_hook(avr_irq_t *irq, uint32_t value, void *param)
+{
+    struct harness *h = param;
+    avr_twi_msg_irq_t msg = {.u.v = value};
+    uint8_t cond = msg.u.twi.msg, addr = msg.u.twi.addr;
+    avr_cycle_count_t cycle = h->avr->cycle;
+    (void)irq;
+
+    /* Answers must be raised from inside this hook: simavr samples the ACK
+     * right after raising the output IRQ. */
+    if (cond & TWI_COND_START) {
+        if (pca_start(&h->pca, cycle, addr))
+            avr_raise_irq(h->twi_input, avr_twi_irq_msg(TWI_COND_ACK, addr, 1));
+    } else if (cond & TWI_COND_STOP) {
+        h->pca.state = PCA_IDLE;
+    } else if (cond & TWI_COND_WRITE) {
+        if (pca_write(&h->pca, cycle, msg.u.twi.data))
+            avr_raise_irq(h->twi_input, avr_twi_irq_msg(TWI_COND_ACK, addr, 1));
+    } else if ((cond & TWI_COND_READ) && h->pca.state == PCA_READ) {
+        avr_raise_irq(h->twi_input,
+                      avr_twi_irq_msg(TWI_COND_READ, addr, pca_read(&h->pca, cycle)));
+    }
+}
+
+static void gpior_write(avr_t *avr, avr_io_addr_t addr, uint8_t v, void *param)
+{
+    struct harness *h = param;
+    int n = addr == gpior_addr[0] ? 0 : addr == gpior_addr[1] ? 1 : 2;
+    avr->data[addr] = v; /* a write hook replaces the store */
+    fprintf(h->trace_out, "%" PRIu64 " %d %u\n", avr->cycle, n, v);
+    if (n == 0 && v == 1)
+        fprintf(h->i2c_out, "%" PRIu64 " STEP\n", avr->cycle);
+}
+
+static void adc_trigger_hook(avr_irq_t *irq, uint32_t value, void *param)
+{
+    struct harness *h = param;
+    union { uint32_t v; avr_adc_mux_t mux; } e = {.v = value};
+    (void)irq;
+    if (e.mux.kind == ADC_MUX_SINGLE && e.mux.src == 0)
+        avr_raise_irq(h->adc0_input, adc_schedule_sample(&h->adc, h->avr->cycle));
+}
+
+static void flush_outputs(struct harness *h)
+{
+    fflush(h->uart_out);
+    fflush(h->i2c_out);
+    fflush(h->trace_out);
+}
+
+static avr_cycle_count_t flush_timer(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    (void)avr;
+    flush_outputs(param);
+    return when + FLUSH_PERIOD_CYCLES;
+}
+
+/* Never let simulated time run ahead of the wall clock (pty mode). */
+static avr_cycle_count_t pace_timer(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    struct harness *h = param;
+    double ahead;
+    while (!stop_signal &&
+           (ahead = (double)avr->cycle / CPU_HZ - seconds_since(&h->pty.start)) > 0)
+        sleep_ns(ahead * 1e9 < PACE_MAX_SLEEP_NS ? (long)(ahead * 1e9) + 1 : PACE_MAX_SLEEP_NS);
+    return when + PACE_PERIOD_CYCLES;
+}
+
+/* Fires at the time limit; as a timer it also keeps a sleeping CPU from
+ * jumping past the limit. */
+static avr_cycle_count_t end_timer(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    struct harness *h = param;
+    (void)avr;
+    (void)when;
+    h->time_up = true;
+    return 0;
+}
+
+static avr_cycle_count_t replug_timer(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    struct harness *h = param;
+    (void)avr;
+    (void)when;
+    if (!pty_open(&h->pty))
+        h->pty_failed = true;
+    return 0;
+}
+
+static avr_cycle_count_t unplug_timer(avr_t *avr, avr_cycle_count_t when, void *param)
+{
+    struct harness *h = param;
+    (void)when;
+    pty_close(&h->pty);
+    avr_cycle_timer_register(avr, h->replug_cycles, replug_timer, h);
+    return 0;
+}
+
+/* simavr logs through this: only errors (and firmware console output) pass. */
+static void quiet_logger(avr_t *avr, const int level, const char *fmt, va_list ap)
+{
+    if (level > (avr ? avr->log : LOG_ERROR))
+        return;
+    fputs("simavr: ", stderr);
+    vfprintf(stderr, fmt, ap);
+}
+
+/* No wall-clock sleeping inside simavr: run as fast as possible. */
+static void no_sleep(avr_t *avr, avr_cycle_count_t how_long)
+{
+    (void)avr;
+    (void)how_long;
+}
+
+static FILE *open_output(const char *path, const char *header)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f) {
+        fprintf(stderr, PROG ": cannot write '%s': %s\n", path, strerror(errno));
+        exit(2);
+    }
+    if (header)
+        fputs(header, f);
+    return f;
+}
+
+static bool close_output(FILE *f, const char *path)
+{
+    bool ok = !ferror(f);
+    if (fclose(f) != 0)
+        ok = false;
+    if (!ok)
+        fprintf(stderr, PROG ": error writing '%s'\n", path);
+    return ok;
+}
+
+/* Read the ELF and set up the ATmega328P in h->avr. */
+static bool make_avr(const char *elf_path, struct harness *h)
+{
+    static elf_firmware_t fw;
+    if (access(elf_path, R_OK) != 0) {
+        fprintf(stderr, PROG ": cannot read ELF '%s': %s\n", elf_path, strerror(errno));
+        return false;
+    }
+    if (elf_read_firmware(elf_path, &fw) != 0 || fw.flashsize == 0) {
+        fprintf(stderr, PROG ": '%s' is not a usable AVR ELF firmware\n", elf_path);
+        return false;
+    }
+    avr_t *avr = avr_make_mcu_by_name("atmega328p");
+    if (!avr) {
+        fprintf(stderr, PROG ": libsimavr has no atmega328p core\n");
+        return false;
+    }
+    avr_init(avr);
+    avr->log = LOG_ERROR;
+    avr_load_firmware(avr, &fw);
+    avr->frequency = CPU_HZ;
+    avr->vcc = avr->avcc = avr->aref = AVCC_MV;
+    avr->sleep = no_sleep;
+    h->avr = avr;
+    return true;
+}
+
+static void attach_peripherals(struct harness *h, const struct options *o)
+{
+    avr_t *avr = h->avr;
+    uint32_t flags = 0;
+
+    avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+    flags &= ~(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
+    avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+                            uart_hook, h);
+
+    pca_init(&h->pca, o->pca_enabled, o->pca_address, h->i2c_out);
+    h->twi_input = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
+    avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
+                            twi_hook, h);
+
+    for (int i = 0; i < 3; i++)
+        avr_register_io_write(avr, gpior_addr[i], gpior_write, h);
+
+    if (o->adc) {
+        h->adc0_input = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
+        avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_OUT_TRIGGER),
+                                adc_trigger_hook, h);
+    }
+
+    avr_cycle_timer_register(avr, FLUSH_PERIOD_CYCLES, flush_timer, h);
+}
+
+static const char *state_name(int state)
+{
+    switch (state) {
+    case cpu_Crashed: return "crashed";
+    case cpu_Stopped: return "stopped";
+    default: return "left the running state";
+    }
+}
+
+/* Run until the time limit or the firmware stops. Returns the exit status. */
+static int run(struct harness *h, avr_cycle_count_t end_cycle)
+{
+    avr_t *avr = h->avr;
+    avr_cycle_timer_register(avr, end_cycle, end_timer, h);
+    while (!h->time_up && !stop_signal && !h->pty_failed) {
+        int state = avr_run(avr);
+        if (state == cpu_Done)
+            return 0;
+        if (state != cpu_Running && state != cpu_Sleeping) {
+            fprintf(stderr, PROG ": simulated CPU %s at cycle %" PRIu64 ", PC 0x%04x\n",
+                    state_name(state), avr->cycle, avr->pc);
+            return 1;
+        }
+    }
+    if (h->pty_failed)
+        return 2;
+    return stop_signal ? 128 + stop_signal : 0;
+}
+
+int main(int argc, char **argv)
+{
+    struct options o = parse_options(argc, argv);
+    static struct harness h;
+    int status;
+
+    avr_global_logger_set(quiet_logger);
+    if (o.adc && !adc_schedule_load(&h.adc, o.adc))
+        return 2;
+    if (!make_avr(o.elf, &h))
+        return 2;
+
+    h.uart_out = open_output(o.uart, NULL);
+    h.i2c_out = open_output(o.i2c, "# scpg-simavr i2c v1: cycle event ...\n");
+    h.trace_out = open_output(o.trace, "# scpg-simavr trace v1: cycle gpior value\n");
+    h.pty.master = -1;
+    attach_peripherals(&h, &o);
+
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    if (o.pty) {
+        h.pty.link = o.pty;
+        if (!pty_open(&h.pty))
+            return 2;
+        if (!pty_wait_for_client(&h.pty)) {
+            pty_close(&h.pty);
+            return stop_signal ? 128 + stop_signal : 2;
+        }
+        clock_gettime(CLOCK_MONOTONIC, &h.pty.start);
+        avr_cycle_timer_register(h.avr, PACE_PERIOD_CYCLES, pace_timer, &h);
+        if (o.unplug) {
+            h.replug_cycles = (avr_cycle_count_t)llround(o.unplug_for * CPU_HZ);
+            avr_cycle_timer_register(h.avr, (avr_cycle_count_t)llround(o.unplug_at * CPU_HZ),
+                                     unplug_timer, &h);
+        }
+    }
+
+    status = run(&h, (avr_cycle_count_t)llround(o.seconds * CPU_HZ));
+
+    if (o.pty)
+        pty_close(&h.pty);
+    flush_outputs(&h);
+    if (!close_output(h.uart_out, o.uart) | !close_output(h.i2c_out, o.i2c) |
+        !close_output(h.trace_out, o.trace))
+        status = 2;
+    return status;
+}

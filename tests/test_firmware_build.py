@@ -1,0 +1,175 @@
+"""The generated firmware: deterministic rendering, the version guard, warnings, budgets, and the
+three ways to build it (make, the Arduino IDE sketch, PlatformIO's pre-build script)."""
+
+from __future__ import annotations
+
+import json
+import re
+import runpy
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from builds import CORE, ELF, ROOT, built, compile_cpp
+from scpg.codegen import load_robot
+from scpg.codegen.render import GENERATED_API, TEMPLATES, render, runtime_dir, write_generated
+from scpg.host.cli import main
+
+FLASH_BUDGET = 12 * 1024
+RAM_BUDGET = 768
+QUADRUPED = ROOT / "tests" / "data" / "quadruped.toml"
+
+
+def test_same_description_renders_byte_identical_files(tmp_path, robot):
+    first = write_generated(robot, tmp_path / "a")
+    second = write_generated(load_robot(), tmp_path / "b")
+    assert [p.name for p in first] == list(TEMPLATES)
+    for a, b in zip(first, second):
+        assert a.read_bytes() == b.read_bytes()
+
+
+def test_generated_files_carry_banner_and_guard_without_timestamps(robot):
+    for name, text in render(robot).items():
+        first_line = text.splitlines()[0]
+        assert "scpg 0.1.0" in first_line and robot.digest in first_line, name
+        assert f"SCPG_GENERATED_API" in text, name
+        assert not re.search(r"20\d\d-\d\d-\d\d|\d\d:\d\d:\d\d", text), name
+
+
+def test_the_build_uses_what_the_generator_renders_now(robot):
+    generated = ROOT / "build" / "generated"
+    for name, text in render(robot).items():
+        assert (generated / name).read_text() == text, f"{name} is stale: run make firmware"
+
+
+def test_stale_generated_code_fails_to_compile(tmp_path, robot):
+    files = render(robot)
+    for name, text in files.items():
+        (tmp_path / name).write_text(text.replace(f"#define SCPG_GENERATED_API {GENERATED_API}",
+                                                  f"#define SCPG_GENERATED_API {GENERATED_API + 1}"))
+    done = compile_cpp(runtime_dir() / "network.cpp", [tmp_path, runtime_dir()], tmp_path / "n.o")
+    assert done.returncode != 0
+    assert "generated for another runtime version" in done.stderr
+
+
+def test_runtime_compiles_without_warnings(tmp_path):
+    generated = ROOT / "build" / "generated"
+    sources = sorted(runtime_dir().glob("*.cpp")) + [runtime_dir() / "scpg.ino"]
+    for source in sources:
+        done = compile_cpp(source, [generated, runtime_dir()], tmp_path / (source.name + ".o"))
+        assert done.returncode == 0, done.stderr
+        assert "warning" not in done.stderr, done.stderr
+
+
+def _sections(elf: Path) -> dict[str, int]:
+    out = subprocess.run(["avr-size", "-A", str(elf)], capture_output=True, text=True, check=True)
+    sizes = {}
+    for line in out.stdout.splitlines():
+        parts = line.split()
+        if len(parts) >= 2 and parts[0].startswith(".") and parts[1].isdigit():
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def test_firmware_fits_the_budgets():
+    sizes = _sections(built(ELF))
+    flash = sizes[".text"] + sizes.get(".data", 0)
+    ram = sizes.get(".data", 0) + sizes.get(".bss", 0)
+    assert flash <= FLASH_BUDGET, f"flash {flash} bytes > {FLASH_BUDGET}"
+    assert ram <= RAM_BUDGET, f"static RAM {ram} bytes > {RAM_BUDGET}"
+
+
+def test_hex_is_written_beside_the_elf():
+    hex_file = built(ELF.with_suffix(".hex"))
+    lines = hex_file.read_text().splitlines()
+    assert lines[0].startswith(":") and lines[-1] == ":00000001FF"
+
+
+def test_bad_description_is_refused_before_anything_is_written(tmp_path, default_text, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(default_text.replace("gamma = 0.5", "gamma = 0.3"))
+    out = tmp_path / "generated"
+    assert main(["generate", "--robot", str(bad), "--out", str(out)]) == 2
+    assert "network.gamma" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_another_description_builds_with_make(tmp_path):
+    done = subprocess.run(["make", "--no-print-directory", "firmware", f"ROBOT={QUADRUPED}",
+                           f"GENERATED={tmp_path}/generated", f"FIRMWARE={tmp_path}/firmware"],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    elf = tmp_path / "firmware" / "scpg.elf"
+    assert load_robot(QUADRUPED).digest.encode() in elf.read_bytes()
+    assert (tmp_path / "firmware" / "scpg.hex").is_file()
+
+
+def test_exported_sketch_is_self_contained_and_builds(tmp_path, robot):
+    sketch = tmp_path / "hexapod_scpg"
+    assert main(["export-sketch", str(sketch)]) == 0
+    names = sorted(p.name for p in sketch.iterdir())
+    assert "hexapod_scpg.ino" in names and "scpg_robot.h" in names and "robot.h" in names
+    objects = []
+    for source in sorted(sketch.glob("*.cpp")) + [sketch / "hexapod_scpg.ino"]:
+        obj = tmp_path / (source.name + ".o")
+        done = compile_cpp(source, [sketch], obj)  # nothing but the sketch folder and the core
+        assert done.returncode == 0, done.stderr
+        objects.append(str(obj))
+    elf = tmp_path / "sketch.elf"
+    core = built(ROOT / "build" / "core" / "libcore.a")
+    subprocess.run(["avr-gcc", "-Os", "-flto", "-fuse-linker-plugin", "-Wl,--gc-sections",
+                    "-mmcu=atmega328p", "-o", str(elf), *objects, str(core), "-lm"], check=True)
+    assert robot.digest.encode() in elf.read_bytes()
+
+
+def test_platformio_parses_the_project_offline():
+    pio = shutil.which("pio", path=str(ROOT / ".venv" / "bin")) or shutil.which("pio")
+    assert pio, "platformio is a test dependency"
+    done = subprocess.run([pio, "project", "config", "--json-output"], cwd=ROOT,
+                          capture_output=True, text=True, check=True)
+    sections = {name: dict(options) for name, options in json.loads(done.stdout)}
+    uno = sections["env:uno"]
+    assert uno["platform"] == "atmelavr" and uno["board"] == "uno"
+    assert uno["framework"] == ["arduino"]
+    assert uno["extra_scripts"] == ["pre:firmware/platformio_generate.py"]
+    assert (ROOT / uno["custom_robot"]).is_file()
+    assert Path(sections["platformio"]["src_dir"]) == ROOT / "firmware"
+
+
+class _FakeSconsEnv:
+    """The part of PlatformIO's SCons environment the pre-build script uses."""
+
+    def __init__(self, project: Path, robot: str):
+        self.project, self.robot, self.cpppath = project, robot, []
+
+    def subst(self, text: str) -> str:
+        assert text == "$PROJECT_DIR"
+        return str(self.project)
+
+    def GetProjectOption(self, name: str) -> str:  # noqa: N802 - PlatformIO's name
+        assert name == "custom_robot"
+        return self.robot
+
+    def Append(self, CPPPATH):  # noqa: N802, N803
+        self.cpppath += CPPPATH
+
+
+def test_platformio_prebuild_script_generates_into_the_include_path(tmp_path, robot):
+    project = tmp_path / "project"
+    (project / ".venv" / "bin").mkdir(parents=True)
+    (project / ".venv" / "bin" / "scpg").symlink_to(ROOT / ".venv" / "bin" / "scpg")
+    shutil.copy(ROOT / "codegen" / "robots" / "hexapod.toml", project / "robot.toml")
+    env = _FakeSconsEnv(project, "robot.toml")
+    runpy.run_path(str(ROOT / "firmware" / "platformio_generate.py"),
+                   init_globals={"Import": lambda name: None, "env": env})
+    generated = project / "build" / "generated"
+    assert env.cpppath == [str(generated)]
+    for name, text in render(robot).items():
+        assert (generated / name).read_text() == text
+
+
+def test_core_is_debians_arduino_core():
+    assert (CORE / "platform.txt").is_file()
+    assert "version=1.8" in (CORE / "platform.txt").read_text()
