@@ -8,6 +8,7 @@ delegated to :mod:`scpg.codegen.network` and run as part of loading too.
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import re
@@ -185,7 +186,9 @@ class _Table:
         self.used.add(key)
         if key not in self.data:
             if default is None:
-                raise RobotError(self.field(key), "missing")
+                near = difflib.get_close_matches(key, [str(k) for k in self.data], n=1)
+                raise RobotError(self.field(key), "missing" + (f" (is {near[0]!r} a typo?)"
+                                                              if near else ""))
             return default
         return _typed(self.data[key], kind, self.field(key))
 
@@ -299,15 +302,17 @@ def _network(table: _Table) -> Network:
     size = len(labels)
 
     frac_bits = _int_in(table, "frac_bits", 0, 12)
-    theta = Fraction(table.get("theta", "number"))
+    written = table.get("theta", "number")
+    theta = Fraction(written)
     if (theta * 2**frac_bits).denominator != 1:
-        raise RobotError(table.field("theta"), f"{theta} is not a multiple of 2^-{frac_bits} "
+        raise RobotError(table.field("theta"), f"{written} is not a multiple of 2^-{frac_bits} "
                          "(frac_bits)")
-    gamma = Fraction(table.get("gamma", "number"))
+    written = table.get("gamma", "number")
+    gamma = Fraction(written)
     shift = gamma.denominator.bit_length() - 1
-    if not 0 < gamma < 1 or gamma.numerator != 1 or gamma.denominator != 2**shift:
-        raise RobotError(table.field("gamma"), f"{float(gamma)} is not a power of two in (0, 1) "
-                         "(0.5, 0.25, ...): the firmware implements it as a right shift")
+    if not 0 < gamma < 1 or gamma.numerator != 1 or gamma.denominator != 2**shift or shift > 15:
+        raise RobotError(table.field("gamma"), f"{written} is not a power of two from 2^-15 to "
+                         "2^-1 (0.5, 0.25, ...): the firmware shifts an int16_t by it")
 
     rows = table.get("weights", "list")
     field = table.field("weights")
@@ -360,11 +365,12 @@ def _joints(table: _Table, labels: tuple[str, ...], pulses: dict[str, Pulse]) ->
     if missing:
         raise RobotError(table.field(missing[0]), "missing: every neuron drives one joint")
     joints = tuple(found[label] for label in labels)
-    channels = [joint.channel for joint in joints]
+    owner = {}
     for joint in joints:
-        if channels.count(joint.channel) > 1:
-            raise RobotError(table.field(f"{joint.label}.channel"),
-                             f"channel {joint.channel} is used by more than one joint")
+        if joint.channel in owner:
+            raise RobotError(table.field(f"{joint.label}.channel"), f"channel {joint.channel} "
+                             f"is already the servo of {owner[joint.channel]}")
+        owner[joint.channel] = joint.label
     return joints
 
 

@@ -32,7 +32,8 @@ def spike_sync(train_a, train_b, edges: tuple[float, float]) -> float:
     width = t1 - t0
     tau_a, tau_b = _half_isi(a, width), _half_isi(b, width)
     equal = np.intersect1d(a, b, assume_unique=True).size
-    coincident = _after(a, tau_a, b, tau_b) + _after(b, tau_b, a, tau_a) + 2 * equal
+    # every coincidence marks two spikes, one in each train
+    coincident = 2 * (_after(a, tau_a, b, tau_b) + _after(b, tau_b, a, tau_a) + equal)
     return coincident / total
 
 
@@ -50,7 +51,8 @@ def _half_isi(times: np.ndarray, width: float) -> np.ndarray:
 
 
 def _after(x: np.ndarray, tau_x: np.ndarray, y: np.ndarray, tau_y: np.ndarray) -> int:
-    """How many spikes of x coincide with the latest strictly earlier spike of y."""
+    """How many spikes of x coincide with the latest strictly earlier spike of y (each such
+    coincidence is a pair: its partner in y is not counted again from y's side)."""
     if y.size == 0:
         return 0
     j = np.searchsorted(y, x, side="left") - 1

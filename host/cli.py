@@ -21,13 +21,14 @@ def _robot_arg(parser: argparse.ArgumentParser) -> None:
 def cmd_check(args) -> int:
     from scpg.codegen.check import prove, report
 
+    path = args.robot_file or args.robot
     try:
-        robot = load_robot(args.robot_file)
+        robot = load_robot(path)
         proof = prove(robot)
     except RobotError as exc:
         print(f"scpg check: FAILED\n{exc}", file=sys.stderr)
         return EXIT_FAIL
-    print(report(proof, args.robot_file or "default hexapod"))
+    print(report(proof, path or "default hexapod"))
     return EXIT_OK
 
 
@@ -139,7 +140,7 @@ def cmd_verify(args) -> int:
 
     robot = load_robot(args.robot)
     try:
-        log = read_log(args.log, robot.network.size)
+        log = read_log(args.log)
         i2c = read_i2c_log(args.i2c) if args.i2c else None
         result = verify(log, robot, force=args.force, i2c=i2c)
     except (OSError, Unusable) as exc:
@@ -156,7 +157,7 @@ def cmd_report(args) -> int:
 
     robot = load_robot(args.robot)
     try:
-        report = build_report(read_log(args.log, robot.network.size), robot, force=args.force)
+        report = build_report(read_log(args.log), robot, force=args.force)
     except (OSError, Unusable) as exc:
         print(f"scpg report: {args.log}: {exc}", file=sys.stderr)
         return EXIT_UNUSABLE
@@ -172,6 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("check", help="validate a description and prove its gaits and transitions")
     p.add_argument("robot_file", nargs="?", metavar="ROBOT.toml")
+    _robot_arg(p)
     p.set_defaults(func=cmd_check)
 
     p = sub.add_parser("tables", help="print the transition tables (Tables 2-6)")

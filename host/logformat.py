@@ -141,7 +141,7 @@ def _fields(body: str, count: int, kind: str) -> list[str]:
     return fields
 
 
-def _record(kind: str, body: str, line: int, host_time: float | None, neurons: int | None) -> Record:
+def _record(kind: str, body: str, line: int, host_time: float | None) -> Record:
     if kind == "H":
         protocol, firmware, digest = _fields(body, 3, "header")
         if not _HASH.fullmatch(digest):
@@ -149,8 +149,8 @@ def _record(kind: str, body: str, line: int, host_time: float | None, neurons: i
         return Header(line, host_time, _uint(protocol, "protocol", 255), firmware, digest)
     if kind == "S":
         step, gait, phase, spikes, fsr, terrain, transition, t_us = _fields(body, 8, "step")
-        if not _SPIKES.fullmatch(spikes) or (neurons is not None and len(spikes) != neurons):
-            raise _Bad(f"spikes {spikes!r} are not {neurons or '1..16'} characters of 0 and 1")
+        if not _SPIKES.fullmatch(spikes):
+            raise _Bad(f"spikes {spikes!r} are not 1..16 characters of 0 and 1")
         if transition not in ("0", "1"):
             raise _Bad(f"transition marker {transition!r} is not 0 or 1")
         return StepRecord(line, host_time, _uint(step, "step"), _uint(gait, "gait", 255),
@@ -175,7 +175,7 @@ def _host_note(text: str, line: int) -> Gap | None:
         raise _Bad("gap note is not '# gap START END [reason]'") from None
 
 
-def parse_line(raw: bytes, line: int, neurons: int | None = None) -> Record | BadLine | None:
+def parse_line(raw: bytes, line: int) -> Record | BadLine | None:
     """One line without its end of line: a record, a bad line, or None for a host note."""
     try:
         text = raw.decode("ascii")
@@ -195,17 +195,17 @@ def parse_line(raw: bytes, line: int, neurons: int | None = None) -> Record | Ba
         want = crc8(text[:-3].encode("ascii"))
         if int(check, 16) != want:
             raise _Bad(f"integrity check {check} is wrong (CRC-8 of the record is {want:02X})")
-        return _record(kind, body, line, host_time, neurons)
+        return _record(kind, body, line, host_time)
     except _Bad as problem:
         return BadLine(line, text, str(problem))
 
 
-def parse_log(data: bytes, neurons: int | None = None) -> Log:
+def parse_log(data: bytes) -> Log:
     lines = data.split(b"\n")
     tail = lines.pop()  # what follows the last end of line: empty for a complete log
     records, bad = [], []
     for number, raw in enumerate(lines, start=1):
-        parsed = parse_line(raw, number, neurons)
+        parsed = parse_line(raw, number)
         if isinstance(parsed, BadLine):
             bad.append(parsed)
         elif parsed is not None:
@@ -217,6 +217,6 @@ def parse_log(data: bytes, neurons: int | None = None) -> Log:
     return Log(records, bad, truncated)
 
 
-def read_log(path, neurons: int | None = None) -> Log:
+def read_log(path) -> Log:
     with open(path, "rb") as handle:
-        return parse_log(handle.read(), neurons)
+        return parse_log(handle.read())

@@ -27,7 +27,7 @@ class Run:
 
 
 def load_run(path, robot: Robot) -> Run:
-    log = read_log(path, robot.network.size)
+    log = read_log(path)
     steps = log.steps
     return Run(steps, [Emitted(r.step, r.gait, r.phase, r.spikes, r.transition) for r in steps],
                [min(r.terrain, len(robot.terrains) - 1) for r in steps])
@@ -124,7 +124,7 @@ def build_report(log: Log, robot: Robot, force: bool = False) -> dict:
 def _spike_sync(robot: Robot, rows) -> dict:
     """Per neuron, SPIKE-synchronization of the logged and the golden spike train (spike times:
     the row numbers where the neuron fires); 1.0 means the board fired exactly as the model."""
-    compared = [row for row in rows if row.expected is not None]
+    compared = rows
     if not compared:
         return {"mean": None, "per_neuron": {}}
     per_neuron = {}

@@ -52,10 +52,11 @@ def check_elf(elf: Path, robot: Robot) -> None:
 
 def harness_command(harness: Path, elf: Path, run: SimRun, schedule: Path, seconds: float,
                     pca9685: bool, pty: str | None, pty_unplug: str | None,
-                    address: int) -> list[str]:
+                    address: int, adc_channel: int) -> list[str]:
     command = [str(harness), "--elf", str(elf), "--seconds", f"{seconds:g}",
                "--uart", str(run.uart), "--i2c", str(run.i2c), "--trace", str(run.trace),
-               "--adc", str(schedule), "--pca9685-address", f"0x{address:02x}"]
+               "--adc", str(schedule), "--adc-channel", str(adc_channel),
+               "--pca9685-address", f"0x{address:02x}"]
     if not pca9685:
         command.append("--no-pca9685")
     if pty:
@@ -77,7 +78,7 @@ def prepare(robot: Robot, scenario: Scenario, seconds: float, out: Path,
     schedule = out / "adc_schedule.txt"
     schedule.write_text(adc_schedule(scenario, robot.board.cpu_hz))
     return harness_command(harness, elf, run, schedule, seconds, pca9685, pty, pty_unplug,
-                           robot.pca9685.address), run
+                           robot.pca9685.address, robot.fsr.adc_channel), run
 
 
 def run_sim(robot: Robot, scenario: Scenario, seconds: float, out: Path, **options) -> SimRun:

@@ -29,16 +29,16 @@ class Unusable(Exception):
 @dataclass(frozen=True)
 class Row:
     logged: StepRecord
-    expected: Emitted | None  # None where the model resumed from this record
-    expected_terrain: int | None
+    expected: Emitted
+    expected_terrain: int
+    resumed: bool = False  # the model took gait, phase and terrain from this record
 
     def differences(self) -> list[str]:
-        if self.expected is None:
-            return []
         e, r = self.expected, self.logged
         pairs = {"step": (e.step, r.step), "gait": (e.gait, r.gait), "phase": (e.phase, r.phase),
-                 "spikes": (e.spikes, r.spikes), "terrain": (self.expected_terrain, r.terrain),
-                 "transition": (e.transition, r.transition)}
+                 "spikes": (e.spikes, r.spikes), "terrain": (self.expected_terrain, r.terrain)}
+        if not self.resumed:
+            pairs["transition"] = (e.transition, r.transition)
         return [name for name, (want, got) in pairs.items() if want != got]
 
 
@@ -125,7 +125,7 @@ def verify(log: Log, robot: Robot, force: bool = False, i2c: I2cLog | None = Non
             result.resumed.append(f"line {record.line}: resumed at step {record.step} after "
                                   f"unusable or missing records (expected step {model.step})")
             model.resume(record.step, record.gait, record.phase, record.terrain)
-            row = Row(record, None, record.terrain)
+            row = Row(record, model.emitted(), record.terrain, resumed=True)
         else:
             row = Row(record, model.emitted(), model.sense(record.fsr))
         explained_gap = False
@@ -136,7 +136,7 @@ def verify(log: Log, robot: Robot, force: bool = False, i2c: I2cLog | None = Non
             if differences:
                 result.divergence = Divergence(row, differences, list(recent) + [row])
             else:
-                result.checked += row.expected is not None
+                result.checked += 1
                 proven[record.step] = record.spikes
                 recent.append(row)
         elif len(after) < WINDOW:
@@ -243,10 +243,9 @@ def _window(robot: Robot, divergence: Divergence) -> str:
         r = row.logged
         mark = ">" if row is divergence.row else " "
         logged = side(r.gait, r.phase, r.spikes, r.terrain, r.transition)
-        if row.expected is None:
-            expected = "(resumed from this record)"
-        else:
-            e = row.expected
-            expected = side(e.gait, e.phase, e.spikes, row.expected_terrain, e.transition)
+        e = row.expected
+        expected = side(e.gait, e.phase, e.spikes, row.expected_terrain, e.transition)
+        if row.resumed:
+            expected += " (resumed here)"
         out.append(f"     {mark}{r.step:>5} {r.line:>5} | {logged:<44}| {expected}")
     return "\n".join(out)

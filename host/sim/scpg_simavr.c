@@ -14,7 +14,7 @@
  *   - I2C: an NXP PCA9685 PWM driver (the servo board) modelled as a TWI
  *     slave; every transaction and register write goes to a text log.
  *   - GPIOR0..2: the firmware's cycle-exact trace points go to a text log.
- *   - ADC0: voltages from a schedule file, with deterministic noise.
+ *   - one ADC channel (ADC0 by default): voltages from a schedule file, with deterministic noise.
  *
  * Build: cc -O2 -std=gnu11 -Wall -Wextra -Werror -I/usr/include/simavr \
  *           scpg_simavr.c -o scpg-simavr -lsimavr -lelf -lutil -lm
@@ -59,7 +59,7 @@ static const avr_io_addr_t gpior_addr[3] = {0x3E, 0x4A, 0x4B};
 
 static const char usage_text[] =
     "usage: " PROG " --elf FILE --seconds S --uart OUT --i2c OUT --trace OUT\n"
-    "       [--adc SCHEDULE] [--no-pca9685] [--pca9685-address 0x40]\n"
+    "       [--adc SCHEDULE] [--adc-channel N] [--no-pca9685] [--pca9685-address 0x40]\n"
     "       [--pty PATH] [--pty-unplug AT:SECONDS]\n"
     "\n"
     "Runs FILE on a simulated ATmega328P at 16 MHz until S simulated seconds\n"
@@ -76,9 +76,10 @@ static const char usage_text[] =
     "                      STEP when the firmware writes 1 to GPIOR0\n"
     "  --trace OUT         GPIOR writes: '# scpg-simavr trace v1: cycle gpior value',\n"
     "                      then '<cycle> <0|1|2> <value>' (decimal)\n"
-    "  --adc SCHEDULE      ADC0 input: optional 'seed N' line, then lines\n"
+    "  --adc SCHEDULE      ADC input: optional 'seed N' line, then lines\n"
     "                      '<start_cycle> <millivolts> <noise_sigma_mv>' sorted by\n"
     "                      cycle; '#' comments; 0 mV before the first segment\n"
+    "  --adc-channel N     the ADC channel the schedule drives (0..7, default 0)\n"
     "  --no-pca9685        no I2C slave at all (every address is NACKed)\n"
     "  --pca9685-address A 7-bit address of the PCA9685 (default 0x40)\n"
     "  --pty PATH          also send the UART to a pseudo-terminal linked at PATH;\n"
@@ -95,6 +96,7 @@ struct options {
     double seconds;
     bool pca_enabled;
     uint8_t pca_address;
+    uint8_t adc_channel;
     bool unplug;
     double unplug_at, unplug_for;
 };
@@ -145,7 +147,7 @@ static void parse_unplug(const char *arg, struct options *o)
 
 static struct options parse_options(int argc, char **argv)
 {
-    enum { O_ELF = 1, O_SECONDS, O_UART, O_I2C, O_TRACE, O_ADC, O_NO_PCA,
+    enum { O_ELF = 1, O_SECONDS, O_UART, O_I2C, O_TRACE, O_ADC, O_ADC_CHANNEL, O_NO_PCA,
            O_PCA_ADDR, O_PTY, O_UNPLUG, O_HELP };
     static const struct option longopts[] = {
         {"elf", required_argument, NULL, O_ELF},
@@ -154,6 +156,7 @@ static struct options parse_options(int argc, char **argv)
         {"i2c", required_argument, NULL, O_I2C},
         {"trace", required_argument, NULL, O_TRACE},
         {"adc", required_argument, NULL, O_ADC},
+        {"adc-channel", required_argument, NULL, O_ADC_CHANNEL},
         {"no-pca9685", no_argument, NULL, O_NO_PCA},
         {"pca9685-address", required_argument, NULL, O_PCA_ADDR},
         {"pty", required_argument, NULL, O_PTY},
@@ -181,6 +184,12 @@ static struct options parse_options(int argc, char **argv)
             if (!parse_double(optarg, &o.seconds) || o.seconds <= 0 || o.seconds > 1e9)
                 usage_error("--seconds wants a positive number (at most 1e9), got '%s'",
                             optarg);
+            break;
+        case O_ADC_CHANNEL:
+            addr = strtol(optarg, &end, 10);
+            if (end == optarg || *end != '\0' || addr < 0 || addr > 7)
+                usage_error("--adc-channel wants 0..7, got '%s'", optarg);
+            o.adc_channel = (uint8_t)addr;
             break;
         case O_PCA_ADDR:
             addr = strtol(optarg, &end, 0);
@@ -514,7 +523,8 @@ struct harness {
     struct pca9685 pca;
     avr_irq_t *twi_input;
     struct adc_schedule adc;
-    avr_irq_t *adc0_input;
+    avr_irq_t *adc_input;
+    uint8_t adc_channel;
     struct pty pty;
     avr_cycle_count_t replug_cycles;
     bool pty_failed;
@@ -571,8 +581,8 @@ static void adc_trigger_hook(avr_irq_t *irq, uint32_t value, void *param)
     struct harness *h = param;
     union { uint32_t v; avr_adc_mux_t mux; } e = {.v = value};
     (void)irq;
-    if (e.mux.kind == ADC_MUX_SINGLE && e.mux.src == 0)
-        avr_raise_irq(h->adc0_input, adc_schedule_sample(&h->adc, h->avr->cycle));
+    if (e.mux.kind == ADC_MUX_SINGLE && e.mux.src == h->adc_channel)
+        avr_raise_irq(h->adc_input, adc_schedule_sample(&h->adc, h->avr->cycle));
 }
 
 static void flush_outputs(struct harness *h)
@@ -715,7 +725,8 @@ static void attach_peripherals(struct harness *h, const struct options *o)
         avr_register_io_write(avr, gpior_addr[i], gpior_write, h);
 
     if (o->adc) {
-        h->adc0_input = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0);
+        h->adc_channel = o->adc_channel;
+        h->adc_input = avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + o->adc_channel);
         avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_OUT_TRIGGER),
                                 adc_trigger_hook, h);
     }

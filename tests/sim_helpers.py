@@ -1,0 +1,68 @@
+"""Running the firmware ELF on the simulator from a test, and planning scenarios by step.
+
+A plan says which gait the FSR requests at every step; it becomes a scenario whose voltage
+changes in the middle of a step interval, far from both readings (each step reads the FSR
+about 1-2 ms after its boundary), using the golden model's step periods.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+
+from builds import ELF, HARNESS, built
+from scpg.codegen.controller import Controller
+from scpg.codegen.robot import Robot
+from scpg.host.logformat import Log, read_log
+from scpg.host.scenario import parse_scenario
+from scpg.host.sim import SimRun, run_sim
+
+
+def simulate(robot: Robot, scenario_text: str, seconds: float, out: Path,
+             elf: Path = ELF, **options) -> tuple[SimRun, Log]:
+    scenario = parse_scenario(scenario_text, robot, "test scenario")
+    run = run_sim(robot, scenario, seconds, out, elf=built(elf), harness=built(HARNESS), **options)
+    return run, read_log(run.uart)
+
+
+def terrain_for(robot: Robot, gait: int) -> str:
+    name = robot.gaits[gait].name
+    return next(t.name for t in robot.terrains if t.gait == name)
+
+
+def scenario_from_requests(robot: Robot, requests: list[int], tail_seconds: float = 1.0) -> str:
+    """Scenario text in which step k's FSR reading requests gait ``requests[k]``."""
+    model = Controller(robot)
+    lines, start, now, current = [], Fraction(0), Fraction(0), requests[0]
+    for k, requested in enumerate(requests):
+        gait = robot.gaits[model.gait]
+        period = Fraction(gait.cycle_us, gait.period * 10**6)
+        if requested != current:  # change half an interval before step k's boundary
+            change = now - prev_period / 2
+            lines.append(f"{terrain_for(robot, current)} {float(change - start):.6f}")
+            start, current = change, requested
+        model.advance_to(requested)
+        prev_period, now = period, now + period
+    lines.append(f"{terrain_for(robot, current)} {float(now - start) + tail_seconds:.6f}")
+    return "\n".join(lines) + "\n"
+
+
+def plan_every_transition(robot: Robot) -> tuple[list[int], set[tuple[int, int, int]]]:
+    """Per-step gait requests that make every (source, phase, target) transition happen once."""
+    todo = {(a, p, b) for a, gait in enumerate(robot.gaits) for p in range(gait.period)
+            for b in range(len(robot.gaits)) if b != a}
+    wanted = set(todo)
+    model, requests = Controller(robot), []
+    while todo:
+        here = [t for t in sorted(todo) if t[:2] == (model.gait, model.phase)]
+        if here:
+            target = here[0][2]
+        elif any(t[0] == model.gait for t in todo):
+            target = model.gait  # wait for a phase that still has a transition to make
+        else:
+            target = min(t[0] for t in todo)
+        todo.discard((model.gait, model.phase, target))
+        requests.append(target)
+        model.advance_to(target)
+    requests += [model.gait] * 3
+    return requests, wanted

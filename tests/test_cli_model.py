@@ -1,0 +1,137 @@
+"""The `scpg` command's model-side subcommands: check, simulate, plot."""
+
+from __future__ import annotations
+
+import struct
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import PAPER_RASTERS, PRINTED_VARIANT
+
+from scpg.host.cli import main
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def run_cli(capsys, *argv) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def raster_rows(out: str) -> dict[str, str]:
+    """The '#'/'.' row of each neuron in `scpg simulate` output, as a 0/1 string."""
+    rows = {}
+    for line in out.splitlines():
+        label, *cells = line.split() or [""]
+        if cells and set(cells) <= {"#", "."}:
+            rows[label] = "".join("1" if c == "#" else "0" for c in cells)
+    return rows
+
+
+def header_row(out: str, name: str) -> list[str]:
+    return next(line.split()[1:] for line in out.splitlines() if line.split()[:1] == [name])
+
+
+# --- check -------------------------------------------------------------------------------------
+
+def test_check_default_description_passes(capsys):
+    code, out, err = run_cli(capsys, "check")
+    assert code == 0, err
+    assert out.splitlines()[-1] == "OK"
+    assert "transitions: 32" in out
+
+
+def test_check_printed_variant_fails_naming_cr1_and_9_8(capsys):
+    code, out, err = run_cli(capsys, "check", str(PRINTED_VARIANT))
+    assert code == 1
+    assert "OK" not in out
+    assert "CR1" in err and "9/8" in err
+
+
+def test_check_missing_file_fails_readably(capsys, tmp_path):
+    missing = tmp_path / "nosuch.toml"
+    code, out, err = run_cli(capsys, "check", str(missing))
+    assert code == 1
+    assert str(missing) in err and "cannot read" in err
+    assert "Traceback" not in err
+
+
+def test_console_script_check_works():
+    script = Path(sys.executable).with_name("scpg")
+    done = subprocess.run([str(script), "check"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "OK"
+
+
+# --- simulate ----------------------------------------------------------------------------------
+
+def test_simulate_walk_prints_the_walk_raster(capsys):
+    code, out, err = run_cli(capsys, "simulate", "--gait", "walk", "--steps", "12")
+    assert code == 0, err
+    rows = raster_rows(out)
+    assert len(rows) == 12
+    for label in ("FL1", "CL3", "FR3"):
+        assert rows[label] == PAPER_RASTERS["walk"][label] * 2
+    assert header_row(out, "phase") == [str(k % 6) for k in range(12)]
+    assert "|" not in out.split("\n", 1)[1]  # no transition marker below the title
+
+
+def test_simulate_switch_from_jog_to_run_shows_the_transition(capsys):
+    code, out, err = run_cli(capsys, "simulate", "--gait", "jog", "--steps", "12",
+                             "--switch", "6:run")
+    assert code == 0, err
+    assert header_row(out, "gait") == ["j"] * 7 + ["r"] * 5
+    assert header_row(out, "phase") == ["0", "1", "2", "3", "4", "5", "0", "1", "2", "3", "0", "1"]
+    lines = out.splitlines()[1:]  # below the title, which explains the marker
+    markers = [line for line in lines if "|" in line]
+    step_line = next(line for line in lines if line.startswith("step"))
+    assert len(markers) == 1 and markers[0].count("|") == 1
+    assert markers[0].index("|") == step_line.index(" 7 ") + 1  # under step 7, nowhere else
+    rows = raster_rows(out)
+    jog, run = PAPER_RASTERS["jog"], PAPER_RASTERS["run"]
+    for label in ("FL1", "CR1", "FR2"):
+        assert rows[label] == jog[label] + jog[label][0] + (run[label] * 2)[1:6]
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["simulate", "--gait", "nosuch"], "--gait"),
+    (["simulate", "--gait", "jog", "--switch", "6:nosuch"], "--switch"),
+    (["simulate", "--gait", "jog", "--switch", "six:run"], "--switch"),
+])
+def test_simulate_bad_option_exits_2_naming_the_option(capsys, argv, option):
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 2
+    assert option in err and "Traceback" not in err
+
+
+# --- plot --------------------------------------------------------------------------------------
+
+def assert_valid_png(path: Path) -> None:
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC
+    assert data[12:16] == b"IHDR"
+    width, height = struct.unpack(">II", data[16:24])
+    assert 200 <= width <= 10_000 and 200 <= height <= 10_000, (width, height)
+    assert 5_000 < len(data) < 5_000_000, len(data)
+    assert data.endswith(b"IEND\xaeB`\x82")
+
+
+@pytest.mark.parametrize("extra", [[], ["--transition", "jog@0:run"]], ids=["gaits", "jog@0:run"])
+def test_plot_writes_a_valid_png(capsys, tmp_path, extra):
+    out_file = tmp_path / "plot.png"
+    code, out, err = run_cli(capsys, "plot", "--out", str(out_file), *extra)
+    assert code == 0, err
+    assert str(out_file) in out
+    assert_valid_png(out_file)
+
+
+@pytest.mark.parametrize("spec", ["jog0run", "jog@x:run", "jog@6:run", "nosuch@0:run", "jog@0:"])
+def test_plot_malformed_transition_exits_2(capsys, tmp_path, spec):
+    out_file = tmp_path / "plot.png"
+    code, out, err = run_cli(capsys, "plot", "--out", str(out_file), "--transition", spec)
+    assert code == 2
+    assert "--transition" in err and "Traceback" not in err
+    assert not out_file.exists()

@@ -1,0 +1,170 @@
+"""The robot description: every bad variant is refused with a message naming the field."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+
+import pytest
+from conftest import PRINTED_VARIANT
+
+from scpg.codegen import RobotError, load_robot, parse_robot
+from scpg.codegen.check import prove
+
+ROW_FL1 = "  [   0,  8,  0,  0,  0,  0,  0,  0,  0,  0,  0,  0],  # FL1"
+ROW_CR1 = "  [   0,  0,  0,  0,  0,  0, -5,  0,  4,  0,  1,  0],  # CR1"  # W[7][8] = 4
+WALK_INITIAL = "initial = [1, 0, 0, 0, 0, 1, 0, 1, 1, 0, 0, 0]"
+WALK_RASTER_FL1 = '[gaits.walk.raster]\nFL1 = "100001"'
+
+
+def edited(text: str, old: str, new: str) -> str:
+    """The default description with one targeted replacement (which must really happen)."""
+    assert text.count(old) == 1, f"{old!r} occurs {text.count(old)} times in the default file"
+    return text.replace(old, new)
+
+
+def refusal(text: str) -> RobotError:
+    with pytest.raises(RobotError) as caught:
+        parse_robot(text, source="variant.toml")
+    assert str(caught.value).startswith("variant.toml: ")
+    return caught.value
+
+
+def test_default_description_loads(robot):
+    assert robot.name == "hexapod"
+    assert [g.name for g in robot.gaits] == ["walk", "jog", "run"]
+    assert robot.network.size == 12
+
+
+# (old, new, field, words in the problem)
+BAD_VARIANTS = {
+    "weight-row-of-11": (ROW_FL1, ROW_FL1.replace("0,  0],", "0],"),
+                         "network.weights[0]", ["11 entries", "12 neurons"]),
+    "11-weight-rows": (ROW_FL1 + "\n", "", "network.weights", ["11 rows", "12 neurons"]),
+    "weight-1.5": (ROW_CR1, ROW_CR1.replace("4,", "1.5,"), "network.weights[7][8]",
+                   ["integer", "1.5"]),
+    "weight-string": (ROW_CR1, ROW_CR1.replace("4,", '"4",'), "network.weights[7][8]",
+                      ["integer", "'4'"]),
+    "weight-128": (ROW_CR1, ROW_CR1.replace("4,", "128,"), "network.weights[7][8]",
+                   ["128", "-128..127"]),
+    "weight--129": (ROW_CR1, ROW_CR1.replace("4,", "-129,"), "network.weights[7][8]",
+                    ["-129", "-128..127"]),
+    "gamma-0.3": ("gamma = 0.5 ", "gamma = 0.3 ", "network.gamma", ["0.3", "power of two"]),
+    "gamma-1.0": ("gamma = 0.5 ", "gamma = 1.0 ", "network.gamma", ["1.0", "power of two"]),
+    "unknown-joint-label": ("FL1 = { role", "XX1 = { role", "joints.XX1",
+                            ["unknown neuron label", "XX1"]),
+    "unknown-raster-label": (WALK_RASTER_FL1, WALK_RASTER_FL1.replace("FL1 =", "XX1 ="),
+                             "gaits.walk.raster.XX1", ["unknown neuron label", "XX1"]),
+    "duplicate-neuron": ('neurons = ["FL1", "CL1"', 'neurons = ["FL1", "FL1"',
+                         "network.neurons[1]", ["duplicate", "FL1"]),
+    "initial-of-11": (WALK_INITIAL, WALK_INITIAL.replace(", 0]", "]"), "gaits.walk.initial",
+                      ["11 entries", "12 neurons"]),
+    "frac-bits-12-overflows-int16": ("frac_bits = 8 ", "frac_bits = 12 ", "network.weights[0]",
+                                     ["FL1", "int16"]),
+    "raster-bit-flipped": (WALK_RASTER_FL1, WALK_RASTER_FL1.replace("100001", "100011"),
+                           "gaits.walk", ["does not generate", "FL1", "phase 4"]),
+    "theta-not-representable": ("theta = 1 ", "theta = 0.001 ", "network.theta",
+                                ["0.001 is not a multiple of 2^-8"]),
+    "gamma-shift-beyond-int16": ("gamma = 0.5 ", "gamma = 0.0000152587890625 ", "network.gamma",
+                                 ["2^-15", "int16_t"]),
+    "typo-in-optional-key": ("# i_ext = [", "iext = [", "network.iext", ["unknown key"]),
+    "typo-in-optional-joint-key": ('left_coxa",  trim_us = 0 }\nFL3', 'left_coxa",  trimus = 0 }\nFL3',
+                                   "joints.CL2.trimus", ["unknown key"]),
+    "extra-section": ("[serial]", "[serail]\nbaud = 9600\n\n[serial]", "serail", ["unknown key"]),
+    "missing-section": ("[serial]\nbaud = 115200", "", "serial", ["missing"]),
+    "duplicate-servo-channel": ("channel = 1,", "channel = 0,", "joints.CL1.channel",
+                                ["channel 0", "already the servo of FL1"]),
+    "raster-not-binary": (WALK_RASTER_FL1, WALK_RASTER_FL1.replace("100001", "10000x"),
+                          "gaits.walk.raster.FL1", ["0 and 1"]),
+    "raster-rows-of-different-lengths": (WALK_RASTER_FL1, WALK_RASTER_FL1.replace("1\"", "11\""),
+                                         "gaits.walk.raster.FL1", ["different lengths"]),
+    "unknown-start-gait": ('start_gait = "walk"', 'start_gait = "trot"', "robot.start_gait",
+                           ["'trot'", "not a gait"]),
+}
+
+
+@pytest.mark.parametrize("old, new, field, words", BAD_VARIANTS.values(), ids=BAD_VARIANTS.keys())
+def test_bad_variant_is_refused_naming_the_field(default_text, old, new, field, words):
+    error = refusal(edited(default_text, old, new))
+    assert error.field == field, str(error)
+    assert str(error).startswith(f"variant.toml: {field}: ")
+    for word in words:
+        assert word in error.problem, str(error)
+
+
+def test_gamma_quarter_is_a_power_of_two_but_the_gaits_stop(default_text):
+    """gamma = 0.25 passes the power-of-two check; the network then leaves the walk raster."""
+    error = refusal(edited(default_text, "gamma = 0.5 ", "gamma = 0.25 "))
+    assert error.field == "gaits.walk", str(error)
+    assert "does not generate this gait" in error.problem and "FL2" in error.problem
+
+
+def test_typo_in_a_required_key_is_refused_naming_the_typo(default_text):
+    error = refusal(edited(default_text, "frac_bits = 8 ", "frac_bit = 8 "))
+    assert error.field == "network.frac_bits", str(error)
+    assert error.problem == "missing (is 'frac_bit' a typo?)"
+
+
+def test_bad_toml_syntax_is_refused_with_the_line_number(default_text):
+    text = edited(default_text, "frac_bits = 8 ", "frac_bits = = 8 ")
+    line = text.splitlines().index(next(l for l in text.splitlines() if "frac_bits = =" in l)) + 1
+    error = refusal(text)
+    assert error.field == "TOML"
+    assert re.search(rf"\bline {line}\b", error.problem), str(error)
+
+
+def test_hysteresis_so_large_the_bands_overlap_is_refused_by_the_proof(default_text):
+    robot = parse_robot(edited(default_text, "hysteresis_counts = 6", "hysteresis_counts = 60"))
+    with pytest.raises(RobotError) as caught:
+        prove(robot)
+    assert caught.value.field == "fsr.hysteresis_counts"
+    assert "overlap" in caught.value.problem and "60" in caught.value.problem
+
+
+def test_printed_variant_fixture_differs_from_the_default_in_one_weight(default_text):
+    default = tomllib.loads(default_text)
+    printed = tomllib.loads(PRINTED_VARIANT.read_text(encoding="utf-8"))
+    labels = default["network"]["neurons"]
+    cr1, fr3 = labels.index("CR1"), labels.index("FR3")
+    assert (cr1, fr3) == (7, 10)
+    assert default["network"]["weights"][cr1][fr3] == 1
+    assert printed["network"]["weights"][cr1][fr3] == 2
+    printed["network"]["weights"][cr1][fr3] = 1
+    assert printed == default
+
+
+def test_printed_variant_is_refused_naming_cr1_walk_phase_5_and_v_9_8():
+    with pytest.raises(RobotError) as caught:
+        load_robot(PRINTED_VARIANT)
+    error = caught.value
+    assert error.source == str(PRINTED_VARIANT)
+    assert error.field == "gaits.walk"
+    for words in ("neuron CR1", "phase 5", "V = 9/8"):
+        assert words in error.problem, str(error)
+
+
+def test_unreadable_file_is_refused(tmp_path):
+    with pytest.raises(RobotError) as caught:
+        load_robot(tmp_path / "nosuch.toml")
+    assert caught.value.field == "file" and "cannot read" in caught.value.problem
+
+
+# --- the digest --------------------------------------------------------------------------------
+
+def test_digest_is_16_hex_digits_and_stable(robot, default_text):
+    assert re.fullmatch(r"[0-9a-f]{16}", robot.digest)
+    assert parse_robot(default_text).digest == robot.digest == load_robot().digest
+
+
+def test_digest_ignores_comments_and_whitespace(robot, default_text):
+    text = "# a new comment at the top\n\n" + default_text
+    text = edited(text, "theta = 1 ", "theta    =    1   # a changed comment\n\n")
+    text = edited(text, ROW_FL1, ROW_FL1.replace("  0,", "0,").replace("# FL1", "# the femur"))
+    assert parse_robot(text).digest == robot.digest
+
+
+def test_digest_changes_with_a_weight(robot, default_text):
+    text = edited(default_text, ROW_FL1, ROW_FL1.replace("8,", "9,"))  # W[FL1][CL1]: 8 -> 9
+    other = parse_robot(text)  # still generates every gait
+    assert other.network.weights[0][1] == 9
+    assert other.digest != robot.digest

@@ -1,0 +1,212 @@
+"""Firmware in the loop: the real ELF on simavr, compared bit for bit with the golden model."""
+
+from __future__ import annotations
+
+import random
+from fractions import Fraction
+from statistics import mean
+
+import pytest
+
+from builds import ELF, ROOT
+from scpg.codegen import hardware, load_robot
+from scpg.codegen.controller import Controller
+from scpg.host.cli import main
+from scpg.host.i2clog import read_i2c_log
+from scpg.host.logformat import device_line, parse_log, read_log
+from scpg.host.verify import verify
+from sim_helpers import plan_every_transition, scenario_from_requests, simulate, terrain_for
+
+CYCLES_PER_TICK = 8  # Timer1 at F_CPU / 8 in the default description
+TRACE_TICK, TRACE_STEP_BEGIN = 7, 1
+
+
+def assert_identical(robot, run, log):
+    result = verify(log, robot, i2c=read_i2c_log(run.i2c))
+    assert result.ok, (result.divergence, result.i2c_divergence, result.problems)
+    assert result.checked == len(log.steps) and result.i2c_checked >= len(log.steps) - 1
+    return result
+
+
+def test_all_32_transitions_match_the_golden_model(tmp_path, robot):
+    requests, wanted = plan_every_transition(robot)
+    assert len(wanted) == 32
+    seconds = sum(float(Fraction(robot.gaits[0].cycle_us, 6 * 10**6)) for _ in requests) + 2
+    run, log = simulate(robot, scenario_from_requests(robot, requests), seconds, tmp_path)
+    assert_identical(robot, run, log)
+    seen = {(a.gait, a.phase, b.gait) for a, b in zip(log.steps, log.steps[1:]) if b.transition}
+    assert wanted <= seen
+    selected = Controller(robot)._jump  # the lookup tables the firmware must have used
+    for a, b in zip(log.steps, log.steps[1:]):
+        if b.transition:
+            assert b.phase == selected[a.gait, b.gait][a.phase]
+
+
+def _random_scenario(robot, seed: int) -> str:
+    rng = random.Random(seed)
+    ladder = hardware.terrain_ladder(robot)
+    lines = [f"seed {seed}", f"noise {rng.choice([0, 3, 8])}"]
+    for _ in range(90):
+        if rng.random() < 0.2:  # a raw voltage near a terrain boundary
+            boundary = rng.choice(ladder.boundary) + rng.randint(-12, 12)
+            lines.append(f"{round(boundary * 5000 / 1023)}mV {rng.uniform(0.2, 2.5):.3f}")
+        else:
+            lines.append(f"{rng.choice(robot.terrains).name} {rng.uniform(0.2, 3.0):.3f}")
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_random_terrain_runs_of_500_steps_match(tmp_path, robot, seed):
+    run, log = simulate(robot, _random_scenario(robot, seed), 150, tmp_path)
+    assert len(log.steps) >= 500
+    result = assert_identical(robot, run, log)
+    assert sum(r.transition for r in log.steps) >= 20
+    assert result.segments == 1 and not log.bad
+
+
+def test_noisy_fsr_on_a_boundary_does_not_chatter(tmp_path, robot):
+    ladder = hardware.terrain_ladder(robot)
+    middle = 1  # the synthetic_grass | sand boundary: jog / walk
+    mv = round((ladder.boundary[middle] + 0.5) * 5000 / 1023)
+    run, log = simulate(robot, f"seed 5\nnoise 60\n{mv}mV 90\n", 90, tmp_path)
+    assert len(log.steps) >= 300
+    assert_identical(robot, run, log)
+    readings = [r.fsr for r in log.steps]
+    plain = [hardware.classify_terrain(ladder, x, None) for x in readings]
+    plain_changes = sum(a != b for a, b in zip(plain, plain[1:]))
+    terrains = [r.terrain for r in log.steps]
+    changes = [k for k in range(1, len(terrains)) if terrains[k] != terrains[k - 1]]
+    assert plain_changes > 60, "the scenario must make a plain threshold chatter"
+    assert len(changes) * 5 < plain_changes
+    for k in changes:  # each change needed the reading to leave the hysteresis band
+        assert readings[k] >= ladder.up[middle] or readings[k] < ladder.down[middle]
+    # each change switches the gait at the next step (the last one may fall after the log, and
+    # step 0's plain classification may ask for jog at once)
+    gait_changes = sum(r.transition for r in log.steps)
+    assert len(changes) - 1 <= gait_changes <= len(changes) + 1
+
+
+def test_missing_pca9685_logs_errors_and_keeps_stepping(tmp_path, robot):
+    run, log = simulate(robot, "sand 3\nground 4\n", 7, tmp_path, pca9685=False)
+    steps = log.steps
+    assert len(steps) >= 24 and [r.step for r in steps] == list(range(len(steps)))
+    errors = [e for e in log.errors if e.what == "i2c"]
+    assert [e.step for e in errors] == [r.step for r in steps]  # one per step: retried each time
+    assert {e.detail for e in errors} == {3}  # simavr reports a NACKed address as Wire status 3
+    result = verify(log, robot, i2c=read_i2c_log(run.i2c))
+    assert result.ok and result.i2c_checked == 0 and result.i2c_skipped == len(steps)
+    assert any(r.transition for r in steps)  # the gait still changes with the terrain
+    gaps = [b.t_us - a.t_us for a, b in zip(steps, steps[1:]) if a.gait == b.gait == 0]
+    assert gaps and max(abs(g - 274156.5) for g in gaps) < 20  # no step waits for the bus
+
+
+def _ticks(trace_path) -> list[int]:
+    ticks = []
+    for line in open(trace_path):
+        if not line.startswith("#"):
+            cycle, register, value = map(int, line.split())
+            if register == 0 and value == TRACE_TICK:
+                ticks.append(cycle)
+    return ticks
+
+
+def test_step_periods_are_exact_and_do_not_drift(tmp_path, robot):
+    steps = 210
+    scenario = "".join(f"{terrain_for(robot, g)} {steps * float(Fraction(gait.cycle_us, gait.period * 10**6)):.3f}\n"
+                       for g, gait in enumerate(robot.gaits))
+    seconds = sum(steps * gait.cycle_us / gait.period / 1e6 for gait in robot.gaits) + 1
+    run, log = simulate(robot, scenario, seconds, tmp_path)
+    ticks = _ticks(run.trace)  # boundary k+1 closes the interval of step k
+    records = log.steps
+    assert len(ticks) >= len(records) - 1
+    for g, gait in enumerate(robot.gaits):
+        exact = hardware.step_period(robot, gait.name).exact
+        intervals = [(k, ticks[k] - ticks[k - 1]) for k in range(1, len(ticks))
+                     if k < len(records) and records[k - 1].gait == g and records[k].gait == g
+                     and not records[k].transition]
+        assert len(intervals) >= 200, gait.name
+        measured = Fraction(sum(c for _, c in intervals), len(intervals) * CYCLES_PER_TICK)
+        assert abs(measured - exact) <= 1, f"{gait.name}: {float(measured)} vs {float(exact)} ticks"
+        first = intervals[0][0] - 1  # drift: the k-th boundary stays near first + k * exact
+        residuals = [(ticks[first + n] - ticks[first]) / CYCLES_PER_TICK - n * exact
+                     for n in range(len(intervals))]
+        assert max(abs(r) for r in residuals) < 40, f"{gait.name} drifts: {max(residuals)}"
+        assert abs(mean(residuals[-50:]) - mean(residuals[:50])) < 5
+        device = [b.t_us - a.t_us for a, b in zip(records, records[1:]) if a.gait == b.gait == g
+                  and not b.transition]
+        step_us = Fraction(gait.cycle_us, gait.period)
+        assert abs(Fraction(sum(device), len(device)) - step_us) < 1, gait.name
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    robot = load_robot()
+    out = tmp_path_factory.mktemp("short")
+    run, log = simulate(robot, "natural_grass 2\nground 3\nsynthetic_grass 3\n", 8, out)
+    return robot, run, log
+
+
+def test_a_corrupted_line_is_reported_and_the_rest_still_checked(tmp_path, short_run):
+    robot, run, _ = short_run
+    lines = run.uart.read_bytes().split(b"\n")
+    lines[10] = lines[10].replace(b",", b";", 1)
+    log = parse_log(b"\n".join(lines))
+    result = verify(log, robot)
+    assert not result.ok and result.divergence is None
+    assert [bad.line for bad in log.bad] == [11]
+    assert result.checked == len(log.steps)  # the records after it are still compared
+    assert any("resumed at step" in note for note in result.resumed)
+
+
+def test_a_flipped_spike_bit_with_a_valid_crc_diverges(tmp_path, short_run, capsys):
+    robot, run, _ = short_run
+    lines = run.uart.read_text().split("\n")
+    fields = lines[12].split("*")[0].split(",")
+    fields[4] = fields[4][:5] + ("1" if fields[4][5] == "0" else "0") + fields[4][6:]
+    lines[12] = device_line(",".join(fields)).rstrip("\n")
+    forged = tmp_path / "forged.log"
+    forged.write_text("\n".join(lines))
+    assert main(["verify", str(forged)]) == 1
+    out = capsys.readouterr().out
+    assert f"DIVERGES at step {fields[1]} (line 13): spikes differ" in out
+    assert ">" in out.split("DIVERGES")[1]  # the side-by-side window marks the step
+
+
+def test_sim_and_verify_from_the_command_line(tmp_path, capsys):
+    scenario = ROOT / "host" / "scenarios" / "terrain_tour.txt"
+    out = tmp_path / "run"
+    assert main(["sim", "--scenario", str(scenario), "--seconds", "12", "--out", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} >= {"uart.log", "i2c.log", "trace.log"}
+    assert main(["verify", str(out / "uart.log"), "--i2c", str(out / "i2c.log")]) == 0
+    assert "IDENTICAL" in capsys.readouterr().out
+
+
+def test_verify_refuses_a_log_of_another_description(tmp_path, short_run, capsys):
+    _, run, _ = short_run
+    quadruped = ROOT / "tests" / "data" / "quadruped.toml"
+    assert main(["verify", str(run.uart), "--robot", str(quadruped)]) == 2
+    assert "pass the right --robot, or --force" in capsys.readouterr().err
+    assert main(["verify", str(run.uart), "--robot", str(quadruped), "--force"]) == 1
+
+
+def test_sim_refuses_a_bad_scenario_with_its_line(tmp_path, capsys):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("sand 2\n# fine\nlava 3\n")
+    assert main(["sim", "--scenario", str(bad), "--seconds", "1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:3" in err and "'lava'" in err
+
+
+def test_sim_refuses_an_elf_built_from_another_description(tmp_path, capsys):
+    scenario = tmp_path / "s.txt"
+    scenario.write_text("hard 1\n")
+    quadruped = ROOT / "tests" / "data" / "quadruped.toml"
+    assert main(["sim", "--robot", str(quadruped), "--scenario", str(scenario), "--seconds", "1",
+                 "--out", str(tmp_path / "o"), "--elf", str(ELF)]) == 2
+    assert "was not built from this description" in capsys.readouterr().err
+
+
+def test_the_shipped_scenarios_run_and_verify(tmp_path, robot):
+    for scenario in sorted((ROOT / "host" / "scenarios").glob("*.txt")):
+        run, log = simulate(robot, scenario.read_text(), 20, tmp_path / scenario.stem)
+        assert_identical(robot, run, log)
