@@ -120,12 +120,24 @@ $(HARNESS): host/sim/scpg_simavr.c | sim-deps
 	@mkdir -p $(@D)
 	cc -O2 -std=gnu11 -Wall -Wextra -Werror -I/usr/include/simavr $< -o $@ -lsimavr -lelf -lutil -lm
 
+# --- the benchmark-only firmware: the runtime's update against the paper's float Algorithm 1 --------
+BENCH := $(BUILD)/bench
+$(BENCH)/bench.cpp.o: firmware/bench/bench.cpp $(GENERATED)/scpg_robot.h | firmware-deps
+	@mkdir -p $(@D)
+	avr-g++ -c $(CXXFLAGS) $(OWN_WARNINGS) $(MCU) -I$(GENERATED) -Ifirmware $< -o $@
+$(BENCH)/bench.elf: $(BENCH)/bench.cpp.o $(FIRMWARE)/obj/network.cpp.o $(FIRMWARE)/obj/gait.cpp.o \
+                    $(FIRMWARE)/obj/robot_tables.cpp.o
+	avr-gcc $(LDFLAGS) $(OWN_WARNINGS) -mmcu=atmega328p -o $@ $^ -lm
+
 # --- tests, flashing, benchmark ------------------------------------------------------------------
-test: firmware sim $(VENV)/.installed
+test: firmware sim $(BENCH)/bench.elf $(VENV)/.installed
 	$(PYTHON) -m pytest -n 2 -q
 
 flash: $(FIRMWARE)/scpg.hex | flash-deps
 	avrdude -p atmega328p -c arduino -P $(PORT) -b 115200 -D -U flash:w:$<:i
+
+bench: firmware sim $(BENCH)/bench.elf $(VENV)/.installed
+	$(PYTHON) -m scpg.host.bench --out $(BUILD)/bench.json
 
 clean:
 	rm -rf $(BUILD)

@@ -43,11 +43,16 @@ def context(robot: Robot) -> dict:
     """Everything the templates print, in firmware units."""
     net = robot.network
     one = 1 << net.frac_bits
-    neurons = [{"index": i, "label": label,
-                "inputs": [{"pre": j, "weight": w, "label": net.labels[j]}
-                           for j, w in enumerate(net.weights[i]) if w],
-                "i_ext_fx": net.i_ext[i] * one}
-               for i, label in enumerate(net.labels)]
+    neurons = [{"index": j, "label": label,
+                "outputs": [{"post": i, "weight": row[j], "label": net.labels[i]}
+                            for i, row in enumerate(net.weights) if row[j]],
+                "i_ext": net.i_ext[j]}
+               for j, label in enumerate(net.labels)]
+    # the synaptic input of one step, in whole weight units: int8_t when every sum fits
+    input_range = [(sum(w for w in row if w < 0) + min(net.i_ext[i], 0),
+                    sum(w for w in row if w > 0) + max(net.i_ext[i], 0))
+                   for i, row in enumerate(net.weights)]
+    fits_int8 = all(-128 <= low and high <= 127 for low, high in input_range)
     gaits, first = [], 0
     for index, gait in enumerate(robot.gaits):
         states = [to_fixed(net, s) for s in steady_orbit(net, gait)[0]]
@@ -67,6 +72,7 @@ def context(robot: Robot) -> dict:
     return {
         "version": __version__, "api": GENERATED_API, "robot": robot, "digest": robot.digest,
         "neurons": neurons, "theta_fx": int(net.theta * one), "gaits": gaits,
+        "input_type": "int8_t" if fits_int8 else "int16_t",
         "max_period": max_period, "jump": jump, "ladder": ladder,
         "terrain_gait": [robot.gait_index(t.gait) for t in robot.terrains],
         "channel_neuron": [by_channel.get(channel, NO_NEURON) for channel in range(16)],

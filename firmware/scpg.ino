@@ -29,12 +29,15 @@ void loop() {
   const uint32_t t_us = step_clock_wait();
   trace(TRACE_STEP_BEGIN);
   const uint8_t i2c_status = servos_show(gait.net.spikes);
+  trace(TRACE_SERVOS_DONE);
   const uint16_t fsr = fsr_read_mean();
   terrain = terrain_classify(fsr, terrain);
+  trace(TRACE_FSR_DONE);
   log_step(step, gait, fsr, terrain, t_us);
   if (i2c_status) log_error(step, "i2c", i2c_status);
   const uint8_t overruns = step_clock_take_overruns();
   if (overruns) log_error(step, "overrun", overruns);
+  trace(TRACE_LOG_DONE);
   gait_advance(gait, pgm_read_byte(&scpg_terrain_gait[terrain]));
   step_clock_set_gait(gait.gait);
   ++step;

@@ -1,18 +1,26 @@
 // Cycle-exact trace points: one `out` to GPIOR0 (1 cycle, no side effects on the board).
 // The simulator harness stamps every write with its CPU cycle; timing tests and the
-// benchmark read them. A value 1 also splits the harness's I2C log into steps.
+// benchmark read them. A value 1 also splits the harness's I2C log into steps. The memory
+// barriers keep the compiler from moving the traced work across the mark.
 #pragma once
 
 #include <avr/io.h>
 
 enum TracePoint : uint8_t {
-  TRACE_STEP_BEGIN = 1,   // the step's work starts (servos, FSR, log, advance)
+  TRACE_STEP_BEGIN = 1,   // the step's work starts: servos, FSR, log, advance
   TRACE_STEP_END = 2,
   TRACE_UPDATE_BEGIN = 3,  // one network update (Eq. 1-2)
   TRACE_UPDATE_END = 4,
   TRACE_JUMP_BEGIN = 5,    // a gait transition through the lookup table
   TRACE_JUMP_END = 6,
   TRACE_TICK = 7,          // the step clock's interrupt at a step boundary
+  TRACE_SERVOS_DONE = 8,   // within a step: the servo writes are done
+  TRACE_FSR_DONE = 9,      //   the FSR has been read and classified
+  TRACE_LOG_DONE = 10,     //   the records have been handed to Serial
 };
 
-static inline void trace(TracePoint point) { GPIOR0 = point; }
+static inline void trace(uint8_t point) {
+  asm volatile("" ::: "memory");
+  GPIOR0 = point;
+  asm volatile("" ::: "memory");
+}

@@ -1,0 +1,76 @@
+// Benchmark-only firmware (not the robot's): times one network update of the runtime against
+// the paper's own style, Algorithm 1 with float weights and potentials and all 144
+// multiply-adds (its line-5 typo Z[i] fixed to Z[j]), on the same simulated ATmega328P.
+// Marks go to GPIOR0 like the runtime's trace points; the harness stamps their CPU cycles.
+#include <avr/io.h>
+#include <avr/interrupt.h>
+#include <avr/sleep.h>
+#include <string.h>
+
+#include "gait.h"
+#include "network.h"
+
+enum BenchMark : uint8_t {
+  EMPTY_BEGIN = 20, EMPTY_END,        // two marks with nothing between: the marks' own cost
+  OURS_BEGIN, OURS_END,               // network_step() of the runtime
+  PAPER_BEGIN, PAPER_END,             // Algorithm 1 in float
+};
+static const uint16_t UPDATES_PER_GAIT = 200;
+
+static inline void mark(uint8_t point) {
+  asm volatile("" ::: "memory");
+  GPIOR0 = point;
+  asm volatile("" ::: "memory");
+}
+
+// The paper's data: 144 float weights and 12 float potentials in RAM (its 700-byte estimate).
+static float W[SCPG_NEURONS][SCPG_NEURONS];
+static float V[SCPG_NEURONS], Z[SCPG_NEURONS], I_ext[SCPG_NEURONS];
+static const float gamma_ = 1.0f / (1 << SCPG_GAMMA_SHIFT);
+static const float theta = (float)SCPG_THETA_FX / (1 << SCPG_FRAC_BITS);
+
+// Algorithm 1 as printed, with Z[j] in line 5: neurons are updated one after another, in place.
+static void snn_paper() {
+  for (uint8_t i = 0; i < SCPG_NEURONS; i++) {
+    float sum = 0;
+    for (uint8_t j = 0; j < SCPG_NEURONS; j++) sum = sum + W[i][j] * Z[j];
+    V[i] = gamma_ * V[i] * (1 - Z[i]) + sum + I_ext[i];
+    Z[i] = V[i] >= theta ? 1 : 0;
+  }
+}
+
+static void load_paper_weights() {
+#define BENCH_WEIGHT(post, weight) W[post][pre] = weight;
+#define BENCH_NEURON(j) { const uint8_t pre = j; SCPG_OUTPUTS_##j(BENCH_WEIGHT) \
+    I_ext[j] = SCPG_I_EXT_##j; }
+  SCPG_FOR_EACH_NEURON(BENCH_NEURON)
+}
+
+int main() {
+  GPIOR1 = sizeof(NetworkState);  // the sizes the benchmark reports, read by the harness
+  GPIOR2 = sizeof(Gait);
+  load_paper_weights();
+  mark(EMPTY_BEGIN);
+  mark(EMPTY_END);
+  Gait g;
+  for (uint8_t gait = 0; gait < SCPG_GAITS; ++gait) {
+    gait_start(g, gait);
+    for (uint16_t k = 0; k < UPDATES_PER_GAIT; ++k) {
+      mark(OURS_BEGIN);
+      network_step(g.net);
+      mark(OURS_END);
+    }
+    for (uint8_t i = 0; i < SCPG_NEURONS; ++i) {
+      V[i] = 0;
+      Z[i] = (pgm_read_word(&scpg_initial_spikes[gait]) >> i) & 1;
+    }
+    for (uint16_t k = 0; k < UPDATES_PER_GAIT; ++k) {
+      mark(PAPER_BEGIN);
+      snn_paper();
+      mark(PAPER_END);
+    }
+  }
+  cli();
+  sleep_enable();
+  sleep_cpu();  // the harness ends the run here
+}

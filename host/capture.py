@@ -1,0 +1,474 @@
+"""`scpg capture`: record a real board's serial log so `scpg verify` and `scpg report` can check it.
+
+Two files are written side by side:
+
+* ``FILE.raw``: every byte the port delivered, in order, flushed as it arrives. Nothing is ever
+  left out of it, so whatever the log below gets wrong can be recovered from it.
+* ``FILE``: the captured log of host/logformat.py. Each complete device line as received
+  (corrupt ones included: the verifier reports them by line number), prefixed with the host's
+  monotonic clock when its last byte arrived, plus ``#`` host notes: one at the start and a
+  ``# gap START END REASON`` whenever the port was lost and came back. Flushed per record, so
+  Ctrl-C or a crash loses nothing already received.
+
+Opening the port of a real UNO resets it (DTR): the capture waits for the header record and
+keeps what came before it in the raw file only. A simulated board (host/sim.py's ``--pty``) is
+not reset and sends no new header after a reconnect; a real one does, and a header of another
+description stops the capture rather than mix two firmwares in one file.
+"""
+
+from __future__ import annotations
+
+import errno
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, TextIO
+
+import serial
+from serial.tools import list_ports
+
+from scpg.codegen import __version__
+from scpg.codegen.robot import Robot
+
+from .logformat import PROTOCOL, BadLine, ErrorRecord, Header, StepRecord, parse_line
+
+DEFAULT_BAUD = 115200
+HEADER_TIMEOUT = 10.0  # a UNO's bootloader takes 1-2 s after the reset before the firmware runs
+READ_TIMEOUT = 0.1  # how long one read may block: bounds the reaction to deadlines and Ctrl-C
+BACKOFF_FIRST, BACKOFF_MAX = 0.1, 2.0
+NODE_POLL = 0.05  # while backing off, how often to look whether the device node is back
+MAX_LINE = 1024  # a "line" longer than this is noise (e.g. a wrong baud): cut it, keep memory bounded
+
+# USB VID:PID of the Arduino UNO (R3, old, Arduino.org, R4 Minima, R4 WiFi) ...
+ARDUINO_IDS = {(0x2341, 0x0043): "Arduino UNO", (0x2341, 0x0001): "Arduino UNO",
+               (0x2A03, 0x0043): "Arduino UNO (arduino.org)", (0x2341, 0x0243): "Arduino UNO",
+               (0x2341, 0x006A): "Arduino UNO"}
+# ... and the USB-serial chips of common clones, only used when no genuine board is found.
+CLONE_IDS = {(0x1A86, 0x7523): "CH340 USB-serial (UNO clone?)",
+             (0x0403, 0x6001): "FTDI FT232 USB-serial (UNO clone?)"}
+
+
+class CaptureError(Exception):
+    """An expected failure (no board, port busy, no header, another firmware): exit 2, no traceback."""
+
+
+class _Lost(Exception):
+    """The port stopped delivering (unplugged, device node gone)."""
+
+
+# ---------------------------------------------------------------- finding and opening the port
+
+def _describe(port) -> str:
+    ids = f" [{port.vid:04X}:{port.pid:04X}]" if port.vid is not None else ""
+    return f"{port.device} ({port.description}){ids}"
+
+
+def find_port(ports=None) -> str:
+    """The one Arduino UNO on USB; a clone's USB-serial chip only if there is no genuine one."""
+    ports = list(list_ports.comports() if ports is None else ports)
+    for known in (ARDUINO_IDS, CLONE_IDS):
+        found = [p for p in ports if (p.vid, p.pid) in known]
+        if len(found) == 1:
+            return found[0].device
+        if found:
+            raise CaptureError("several boards are connected: "
+                               + ", ".join(_describe(p) for p in found)
+                               + "; choose one with --port")
+    existing = ", ".join(_describe(p) for p in ports) if ports else "none"
+    raise CaptureError(f"no Arduino UNO found on USB (serial ports: {existing}); "
+                       "plug it in, or name the port with --port")
+
+
+def open_serial(port: str, baud: int) -> serial.SerialBase:
+    """Open PORT (a device or a pyserial URL such as loop://), exclusively: two captures of one
+    port would each get half of the bytes. Errors become messages a user can act on."""
+    try:
+        return serial.serial_for_url(port, baudrate=baud, timeout=READ_TIMEOUT, exclusive=True)
+    except (serial.SerialException, OSError) as exc:
+        code = getattr(exc, "errno", None)
+        if code == errno.EACCES:
+            raise CaptureError(f"permission denied opening {port}: add yourself to the dialout "
+                               "group (sudo usermod -aG dialout $USER), then log in again") from None
+        if code in (errno.EBUSY, errno.EAGAIN, errno.EWOULDBLOCK):
+            raise CaptureError(f"{port} is busy: another program (a serial monitor, another "
+                               "capture, the Arduino IDE) has it open") from None
+        if code == errno.ENOENT:
+            raise CaptureError(f"{port} does not exist (is the board plugged in?)") from None
+        raise CaptureError(f"cannot open {port}: {exc}") from None
+
+
+def _is_device(port: str) -> bool:
+    return "://" not in port
+
+
+# ---------------------------------------------------------------- bytes to lines, lines to files
+
+class LineAssembler:
+    """Split the byte stream on b"\\n", keeping a partial line across reads."""
+
+    def __init__(self, max_line: int = MAX_LINE):
+        self._partial = bytearray()
+        self._max = max_line
+
+    def feed(self, data: bytes) -> list[bytes]:
+        self._partial += data
+        *lines, rest = self._partial.split(b"\n")
+        while len(rest) > self._max:
+            lines.append(rest[:self._max])
+            rest = rest[self._max:]
+        self._partial = bytearray(rest)
+        return [bytes(line) for line in lines]
+
+    def drop_partial(self) -> int:
+        """Forget an unfinished line (its end will never come): how many bytes it had."""
+        dropped, self._partial = len(self._partial), bytearray()
+        return dropped
+
+
+class Recorder:
+    """The raw file and the log, each flushed after every write."""
+
+    def __init__(self, log_path: Path, raw_path: Path):
+        self.log_path, self.raw_path = log_path, raw_path
+        self._raw = open(raw_path, "wb")  # a new capture replaces both files; then only appends
+        try:
+            self._log = open(log_path, "wb")
+        except OSError:
+            self._raw.close()
+            raise
+        self.lines = self.raw_bytes = 0
+
+    def raw(self, data: bytes) -> None:
+        self._raw.write(data)
+        self._raw.flush()
+        self.raw_bytes += len(data)
+
+    def line(self, host_time: float, line: bytes) -> int:
+        """Write one device line with its host time; its line number in the log."""
+        self._log.write(b"%.6f " % host_time + line + b"\n")
+        self._log.flush()
+        self.lines += 1
+        return self.lines
+
+    def note(self, text: str) -> None:
+        self._log.write(f"# {text}\n".encode("ascii", "replace"))
+        self._log.flush()
+        self.lines += 1
+
+    def close(self) -> None:
+        self._raw.close()
+        self._log.close()
+
+
+# ---------------------------------------------------------------- progress on stderr
+
+@dataclass
+class Progress:
+    """What has been captured, shown live: one rewritten line on a TTY, a line every 10 s
+    otherwise (a log file or CI must not fill with carriage returns)."""
+
+    robot: Robot
+    stream: TextIO
+    start: float
+    headers: int = 0
+    steps: int = 0
+    errors: int = 0
+    transitions: int = 0
+    bad_lines: list[int] = field(default_factory=list)
+    gaps: list[float] = field(default_factory=list)
+    gait: str = "-"
+    status: str = ""
+    _shown: float = float("-inf")
+    _width: int = 0
+
+    def __post_init__(self):
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.interval = 1.0 if self.tty else 10.0
+
+    def count(self, parsed, line: int) -> None:
+        if isinstance(parsed, Header):
+            self.headers += 1
+        elif isinstance(parsed, StepRecord):
+            self.steps += 1
+            self.transitions += parsed.transition
+            gaits = self.robot.gaits
+            self.gait = gaits[parsed.gait].name if parsed.gait < len(gaits) else f"#{parsed.gait}"
+        elif isinstance(parsed, ErrorRecord):
+            self.errors += 1
+        elif isinstance(parsed, BadLine):
+            self.bad_lines.append(line)
+
+    @property
+    def records(self) -> int:
+        return self.headers + self.steps + self.errors
+
+    def _text(self, now: float) -> str:
+        text = (f"capture {now - self.start:6.1f} s  records {self.records}  gait {self.gait}  "
+                f"transitions {self.transitions}  bad {len(self.bad_lines)}  gaps {len(self.gaps)}")
+        return f"{text}  ({self.status})" if self.status else text
+
+    def show(self, now: float, force: bool = False) -> None:
+        if not force and now - self._shown < self.interval:
+            return
+        self._shown = now
+        text = self._text(now)
+        if self.tty:
+            self.stream.write("\r" + text.ljust(self._width))
+            self._width = len(text)
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+
+    def message(self, text: str) -> None:
+        """An event on its own line (the status line is redrawn at the next update)."""
+        if self.tty and self._width:
+            self.stream.write("\r" + " " * self._width + "\r")
+            self._width, self._shown = 0, float("-inf")
+        self.stream.write(f"scpg capture: {text}\n")
+        self.stream.flush()
+
+    def summary(self, now: float, why: str, recorder: Recorder) -> str:
+        bad = len(self.bad_lines)
+        where = f" (log line{'s' if bad > 1 else ''} {', '.join(map(str, self.bad_lines[:5]))}" \
+                f"{', ...' if bad > 5 else ''})" if bad else ""
+        gaps = f"{len(self.gaps)} gap{'s' if len(self.gaps) != 1 else ''}"
+        if self.gaps:
+            gaps += f" ({', '.join(f'{g:.2f}' for g in self.gaps)} s)"
+        return (f"{why} after {now - self.start:.1f} s: {self.records} records ({self.headers} "
+                f"header{'s' if self.headers != 1 else ''}, {self.steps} steps, {self.errors} "
+                f"error records), {self.transitions} transitions, {bad} bad{where}, {gaps}; "
+                f"{recorder.log_path} ({recorder.lines} lines), {recorder.raw_path} "
+                f"({recorder.raw_bytes} bytes)")
+
+
+# ---------------------------------------------------------------- the capture itself
+
+def _split_header(line: bytes) -> tuple[bytes, Header] | None:
+    """A header at the end of a line, after noise (a reset cuts the line it interrupts, and
+    the bootloader may print garbage): the noise before it, and the header."""
+    start = line.find(b"H,")
+    while start >= 0:
+        parsed = parse_line(line[start:], 0)
+        if isinstance(parsed, Header):
+            return line[:start], parsed
+        start = line.find(b"H,", start + 1)
+    return None
+
+
+class Capture:
+    """Lines to the log, with the state that decides what a line means.
+
+    ``waiting``: nothing logged yet; lines before the header go to the raw file only.
+    ``resync``: the port just came back; its first bytes may be the tail of a line whose
+    start was sent while unplugged (or a bootloader's noise), so they go to the raw file only
+    until a whole record arrives, and a note says so.
+    ``recording``: every line is logged as received.
+    """
+
+    def __init__(self, recorder: Recorder, progress: Progress, robot: Robot):
+        self.recorder, self.progress, self.robot = recorder, progress, robot
+        self.assembler = LineAssembler()
+        self.state = "waiting"
+        self.header: Header | None = None
+        self.skipped = 0  # bytes kept out of the log while waiting or resynchronising
+        self.skipped_records = 0  # whole records among them (a board that was not reset)
+
+    def feed(self, data: bytes, now: float) -> None:
+        self.recorder.raw(data)
+        for line in self.assembler.feed(data):
+            self._line(line, now)
+
+    def _line(self, line: bytes, now: float) -> None:
+        split = _split_header(line)
+        if self.state != "recording":
+            parsed = split[1] if split else parse_line(line, 0)
+            if split is None and (parsed is None or isinstance(parsed, BadLine)
+                                  or self.state == "waiting"):
+                self.skipped += len(line) + 1
+                self.skipped_records += parsed is not None and not isinstance(parsed, BadLine)
+                return
+            if self.state == "resync" and self.skipped:
+                self.recorder.note(f"resync: {self.skipped} bytes received after reconnecting "
+                                   f"were not a whole record; they are only in "
+                                   f"{self.recorder.raw_path.name}")
+            noise = split[0] if split else b""
+            self.skipped, self.state = 0, "recording"
+            line = line[len(noise):]
+        elif split and split[0]:  # a reset cut a line: log its start as received, then the header
+            self._log(split[0], now)
+            line = line[len(split[0]):]
+        if split:
+            self._header(split[1])
+        self._log(line, now)
+
+    def _log(self, line: bytes, now: float) -> None:
+        number = self.recorder.line(now, line)
+        self.progress.count(parse_line(line, number), number)
+
+    def _header(self, header: Header) -> None:
+        """Keep the first header; refuse one of another description (another firmware)."""
+        if self.header is None:
+            self.header = header
+            self.progress.message(f"header: firmware {header.firmware}, description "
+                                  f"{header.robot_hash}")
+            if header.protocol != PROTOCOL:
+                self.progress.message(f"warning: the board writes log protocol {header.protocol}; "
+                                      f"this scpg reads protocol {PROTOCOL}")
+            if header.robot_hash != self.robot.digest:
+                self.progress.message(f"warning: the firmware was built from description "
+                                      f"{header.robot_hash}, not {self.robot.digest} "
+                                      f"({self.robot.name}); gait names shown may be wrong, and "
+                                      "scpg verify needs the right --robot")
+        elif header.robot_hash != self.header.robot_hash:
+            self.recorder.note(f"stopped: a header of description {header.robot_hash} arrived; "
+                               f"this log is of {self.header.robot_hash}")
+            raise CaptureError(f"the board now runs firmware for description "
+                               f"{header.robot_hash}, not {self.header.robot_hash} as at the "
+                               f"start: refusing to mix two firmwares in "
+                               f"{self.recorder.log_path}; everything before it is kept there")
+        else:
+            self.progress.message("header again: the board was reset (same description)")
+
+    def lost(self) -> int:
+        """The port is gone: the unfinished line can never be completed (bytes dropped)."""
+        if self.state == "recording":
+            self.state = "resync"
+        return self.assembler.drop_partial()
+
+
+def _read(port) -> bytes:
+    try:
+        return port.read(port.in_waiting or 1)
+    except (serial.SerialException, OSError) as exc:
+        raise _Lost(str(exc) or type(exc).__name__) from None
+
+
+def _wait(port: str, seconds: float) -> None:
+    """Sleep, but return as soon as a device node that was gone is back (a replugged board:
+    waiting out the whole back-off would lose up to 2 s of records)."""
+    end = time.monotonic() + seconds
+    gone = False
+    while (left := end - time.monotonic()) > 0:
+        if _is_device(port):
+            exists = os.path.exists(port)
+            if gone and exists:
+                return
+            gone |= not exists
+        time.sleep(min(NODE_POLL, left))
+
+
+def _reconnect(open_port, port: str, baud: int, deadline: float | None, progress: Progress):
+    """Reopen the port, backing off from 0.1 s doubling to 2 s; None if time ran out."""
+    delay = BACKOFF_FIRST
+    while deadline is None or time.monotonic() < deadline:
+        try:
+            return open_port(port, baud)
+        except (CaptureError, serial.SerialException, OSError):
+            pass
+        left = float("inf") if deadline is None else deadline - time.monotonic()
+        _wait(port, min(delay, max(left, 0)))
+        delay = min(2 * delay, BACKOFF_MAX)
+        progress.show(time.monotonic())
+    return None
+
+
+def _no_header(capture: Capture, port: str, baud: int, timeout: float) -> CaptureError:
+    got = capture.recorder.raw_bytes
+    if capture.skipped_records:
+        hint = (f"{capture.skipped_records} whole records arrived but no header: the board "
+                "was not reset when the port opened; press its reset button")
+    elif got:
+        hint = f"{got} bytes arrived, none of them a header: is the baud right (the firmware writes " \
+               f"at {DEFAULT_BAUD})? is the scpg firmware flashed?"
+    else:
+        hint = "nothing arrived: is the scpg firmware flashed? is the baud right? is it the right port?"
+    return CaptureError(f"no header record (H,...) from {port} at {baud} baud within {timeout:g} s; "
+                        f"{hint}")
+
+
+def capture(port: str, out: Path, robot: Robot, baud: int = DEFAULT_BAUD,
+            seconds: float | None = None, header_timeout: float = HEADER_TIMEOUT,
+            open_port: Callable = open_serial, stream: TextIO | None = None) -> Progress:
+    """Record PORT into OUT and OUT.raw until SECONDS have passed or Ctrl-C; what was captured.
+
+    Raises CaptureError (after the summary, keeping both files) when the port cannot be
+    opened, no header arrives in time, or the board starts another firmware.
+    """
+    stream = sys.stderr if stream is None else stream
+    out = Path(out)
+    connection = open_port(port, baud)
+    start = time.monotonic()
+    deadline = None if seconds is None else start + seconds
+    progress = Progress(robot, stream, start)
+    try:
+        recorder = Recorder(out, out.with_name(out.name + ".raw"))
+    except OSError as exc:
+        connection.close()
+        raise CaptureError(f"cannot write {exc.filename}: {exc.strerror}") from None
+    recorder.note(f"scpg capture {__version__} port={port} baud={baud}")
+    session = Capture(recorder, progress, robot)
+    why, failure = "time up", None
+    try:
+        while connection is not None:
+            now = time.monotonic()
+            if deadline is not None and now >= deadline:
+                break
+            if session.header is None and now - start > header_timeout:
+                raise _no_header(session, port, baud, header_timeout)
+            try:
+                data = _read(connection)
+                if not data and now - progress._shown >= 1 and _is_device(port) \
+                        and not os.path.exists(port):
+                    raise _Lost("the device node disappeared")
+            except _Lost as lost:
+                connection = _recover(session, connection, open_port, port, baud, deadline,
+                                      progress, str(lost))
+                continue
+            if data:
+                session.feed(data, time.monotonic())
+            progress.show(time.monotonic())
+    except KeyboardInterrupt:
+        why = "interrupted"
+    except CaptureError as exc:
+        why, failure = "stopped", exc
+    finally:
+        if connection is not None:
+            connection.close()
+        recorder.close()
+    if why == "time up" and connection is None:
+        why = "time up while disconnected"
+    progress.status = ""
+    if progress.tty:
+        progress.show(time.monotonic(), force=True)
+        stream.write("\n")
+    progress.message(progress.summary(time.monotonic(), why, recorder))
+    if failure is not None:
+        raise failure
+    return progress
+
+
+def _recover(session: Capture, connection, open_port, port: str, baud: int,
+             deadline: float | None, progress: Progress, reason: str):
+    """The port was lost: wait for it, then note the gap. None if it did not come back."""
+    lost_at = time.monotonic()
+    connection.close()
+    dropped = session.lost()
+    reason = " ".join(reason.split())  # one line in the log
+    if dropped:
+        reason += f"; {dropped} bytes of an unfinished line are only in {session.recorder.raw_path.name}"
+    progress.status = "disconnected, reconnecting"
+    progress.message(f"lost {port} ({reason}); reconnecting")
+    connection = _reconnect(open_port, port, baud, deadline, progress)
+    progress.status = ""
+    if connection is None:
+        session.recorder.note(f"disconnected {lost_at:.6f} {reason}; the port did not come "
+                              "back before the capture ended")
+        return None
+    back_at = time.monotonic()
+    if session.header is not None:  # before the header nothing is in the log to have a gap in
+        session.recorder.note(f"gap {lost_at:.6f} {back_at:.6f} reconnected after: {reason}")
+        progress.gaps.append(back_at - lost_at)
+    progress.message(f"{port} is back after {back_at - lost_at:.2f} s")
+    return connection
