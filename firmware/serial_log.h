@@ -5,8 +5,9 @@
 //   S,<step>,<gait>,<phase>,<spikes>,<fsr mean>,<terrain>,<transition>,<t_us>
 //   E,<step>,<what>,<detail>
 //
-// <spikes> is one '0'/'1' per neuron, neuron 0 first. A record is at most 61 bytes, so it always
-// fits the 64-byte Serial transmit buffer: logging never waits, and never delays a step.
+// <spikes> is one '0'/'1' per neuron, neuron 0 first. A record is at most 63 bytes (53 for the
+// hexapod), so it fits the 64-byte Serial transmit buffer and logging does not wait for the
+// UART; the step clock is an interrupt in any case.
 #pragma once
 
 #include <stdint.h>

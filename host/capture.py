@@ -39,7 +39,7 @@ HEADER_TIMEOUT = 10.0  # a UNO's bootloader takes 1-2 s after the reset before t
 READ_TIMEOUT = 0.1  # how long one read may block: bounds the reaction to deadlines and Ctrl-C
 BACKOFF_FIRST, BACKOFF_MAX = 0.1, 2.0
 NODE_POLL = 0.05  # while backing off, how often to look whether the device node is back
-MAX_LINE = 1024  # a "line" longer than this is noise (e.g. a wrong baud): cut it, keep memory bounded
+MAX_LINE = 1024  # a longer "line" is noise (e.g. a wrong baud): cut it, keep memory bounded
 
 # USB VID:PID of the Arduino UNO (R3, old, Arduino.org, R4 Minima, R4 WiFi) ...
 ARDUINO_IDS = {(0x2341, 0x0043): "Arduino UNO", (0x2341, 0x0001): "Arduino UNO",
@@ -51,7 +51,7 @@ CLONE_IDS = {(0x1A86, 0x7523): "CH340 USB-serial (UNO clone?)",
 
 
 class CaptureError(Exception):
-    """An expected failure (no board, port busy, no header, another firmware): exit 2, no traceback."""
+    """An expected failure (no board, port busy, no header, another firmware): exit 2."""
 
 
 class _Lost(Exception):
@@ -90,7 +90,8 @@ def open_serial(port: str, baud: int) -> serial.SerialBase:
         code = getattr(exc, "errno", None)
         if code == errno.EACCES:
             raise CaptureError(f"permission denied opening {port}: add yourself to the dialout "
-                               "group (sudo usermod -aG dialout $USER), then log in again") from None
+                               "group (sudo usermod -aG dialout $USER), then log in again"
+                               ) from None
         if code in (errno.EBUSY, errno.EAGAIN, errno.EWOULDBLOCK):
             raise CaptureError(f"{port} is busy: another program (a serial monitor, another "
                                "capture, the Arduino IDE) has it open") from None
@@ -186,6 +187,8 @@ class Progress:
     def __post_init__(self):
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.interval = 1.0 if self.tty else 10.0
+        if not self.tty:
+            self._shown = self.start  # the first line after 10 s, not an empty one at once
 
     def count(self, parsed, line: int) -> None:
         if isinstance(parsed, Header):
@@ -209,8 +212,8 @@ class Progress:
                 f"transitions {self.transitions}  bad {len(self.bad_lines)}  gaps {len(self.gaps)}")
         return f"{text}  ({self.status})" if self.status else text
 
-    def show(self, now: float, force: bool = False) -> None:
-        if not force and now - self._shown < self.interval:
+    def show(self, now: float) -> None:
+        if now - self._shown < self.interval:
             return
         self._shown = now
         text = self._text(now)
@@ -231,16 +234,22 @@ class Progress:
 
     def summary(self, now: float, why: str, recorder: Recorder) -> str:
         bad = len(self.bad_lines)
-        where = f" (log line{'s' if bad > 1 else ''} {', '.join(map(str, self.bad_lines[:5]))}" \
-                f"{', ...' if bad > 5 else ''})" if bad else ""
-        gaps = f"{len(self.gaps)} gap{'s' if len(self.gaps) != 1 else ''}"
+        text = (f"{why} after {now - self.start:.1f} s: {_plural(self.records, 'record')} "
+                f"({_plural(self.headers, 'header')}, {_plural(self.steps, 'step')}, "
+                f"{_plural(self.errors, 'error record')}), "
+                f"{_plural(self.transitions, 'transition')}, {bad} bad")
+        if bad:
+            lines = ", ".join(map(str, self.bad_lines[:5])) + (", ..." if bad > 5 else "")
+            text += f" (log line{'s' if bad > 1 else ''} {lines})"
+        text += f", {_plural(len(self.gaps), 'gap')}"
         if self.gaps:
-            gaps += f" ({', '.join(f'{g:.2f}' for g in self.gaps)} s)"
-        return (f"{why} after {now - self.start:.1f} s: {self.records} records ({self.headers} "
-                f"header{'s' if self.headers != 1 else ''}, {self.steps} steps, {self.errors} "
-                f"error records), {self.transitions} transitions, {bad} bad{where}, {gaps}; "
-                f"{recorder.log_path} ({recorder.lines} lines), {recorder.raw_path} "
+            text += f" ({', '.join(f'{g:.2f}' for g in self.gaps)} s)"
+        return (f"{text}; {recorder.log_path} ({recorder.lines} lines), {recorder.raw_path} "
                 f"({recorder.raw_bytes} bytes)")
+
+
+def _plural(count: int, word: str) -> str:
+    return f"{count} {word}{'' if count == 1 else 's'}"
 
 
 # ---------------------------------------------------------------- the capture itself
@@ -283,25 +292,33 @@ class Capture:
     def _line(self, line: bytes, now: float) -> None:
         split = _split_header(line)
         if self.state != "recording":
-            parsed = split[1] if split else parse_line(line, 0)
-            if split is None and (parsed is None or isinstance(parsed, BadLine)
-                                  or self.state == "waiting"):
-                self.skipped += len(line) + 1
-                self.skipped_records += parsed is not None and not isinstance(parsed, BadLine)
+            if not self._usable(line, split):
+                self.skipped += len(line) + 1  # with its end of line
                 return
             if self.state == "resync" and self.skipped:
                 self.recorder.note(f"resync: {self.skipped} bytes received after reconnecting "
                                    f"were not a whole record; they are only in "
                                    f"{self.recorder.raw_path.name}")
-            noise = split[0] if split else b""
             self.skipped, self.state = 0, "recording"
-            line = line[len(noise):]
+            if split:  # noise before the header: raw file only
+                line = line[len(split[0]):]
         elif split and split[0]:  # a reset cut a line: log its start as received, then the header
             self._log(split[0], now)
             line = line[len(split[0]):]
         if split:
             self._header(split[1])
         self._log(line, now)
+
+    def _usable(self, line: bytes, split) -> bool:
+        """Whether a line ends waiting (only a header does) or resynchronising (any record)."""
+        if split:
+            return True
+        parsed = parse_line(line, 0)
+        whole = parsed is not None and not isinstance(parsed, BadLine)
+        if self.state == "waiting":
+            self.skipped_records += whole
+            return False
+        return whole
 
     def _log(self, line: bytes, now: float) -> None:
         number = self.recorder.line(now, line)
@@ -374,33 +391,36 @@ def _reconnect(open_port, port: str, baud: int, deadline: float | None, progress
     return None
 
 
-def _no_header(capture: Capture, port: str, baud: int, timeout: float) -> CaptureError:
-    got = capture.recorder.raw_bytes
-    if capture.skipped_records:
-        hint = (f"{capture.skipped_records} whole records arrived but no header: the board "
+def _no_header(session: Capture, port: str, baud: int, timeout: float) -> CaptureError:
+    got = session.recorder.raw_bytes
+    if session.skipped_records:
+        hint = (f"{session.skipped_records} whole records arrived but no header: the board "
                 "was not reset when the port opened; press its reset button")
     elif got:
-        hint = f"{got} bytes arrived, none of them a header: is the baud right (the firmware writes " \
-               f"at {DEFAULT_BAUD})? is the scpg firmware flashed?"
+        hint = (f"{got} bytes arrived, none of them a header: is the baud right (the firmware "
+                f"writes at {DEFAULT_BAUD})? is the scpg firmware flashed?")
     else:
-        hint = "nothing arrived: is the scpg firmware flashed? is the baud right? is it the right port?"
-    return CaptureError(f"no header record (H,...) from {port} at {baud} baud within {timeout:g} s; "
-                        f"{hint}")
+        hint = ("nothing arrived: is the scpg firmware flashed? is the baud right? is it the "
+                "right port?")
+    return CaptureError(f"no header record (H,...) from {port} at {baud} baud within "
+                        f"{timeout:g} s; {hint}")
 
 
 def capture(port: str, out: Path, robot: Robot, baud: int = DEFAULT_BAUD,
             seconds: float | None = None, header_timeout: float = HEADER_TIMEOUT,
-            open_port: Callable = open_serial, stream: TextIO | None = None) -> Progress:
+            open_port: Callable | None = None, stream: TextIO | None = None) -> Progress:
     """Record PORT into OUT and OUT.raw until SECONDS have passed or Ctrl-C; what was captured.
 
     Raises CaptureError (after the summary, keeping both files) when the port cannot be
     opened, no header arrives in time, or the board starts another firmware.
     """
     stream = sys.stderr if stream is None else stream
+    open_port = open_port or open_serial
     out = Path(out)
     connection = open_port(port, baud)
     start = time.monotonic()
     deadline = None if seconds is None else start + seconds
+    header_deadline = start + header_timeout
     progress = Progress(robot, stream, start)
     try:
         recorder = Recorder(out, out.with_name(out.name + ".raw"))
@@ -410,21 +430,31 @@ def capture(port: str, out: Path, robot: Robot, baud: int = DEFAULT_BAUD,
     recorder.note(f"scpg capture {__version__} port={port} baud={baud}")
     session = Capture(recorder, progress, robot)
     why, failure = "time up", None
+    node_check = start + 1
     try:
-        while connection is not None:
+        while True:
             now = time.monotonic()
             if deadline is not None and now >= deadline:
                 break
-            if session.header is None and now - start > header_timeout:
+            if session.header is None and now >= header_deadline:
                 raise _no_header(session, port, baud, header_timeout)
             try:
                 data = _read(connection)
-                if not data and now - progress._shown >= 1 and _is_device(port) \
-                        and not os.path.exists(port):
-                    raise _Lost("the device node disappeared")
+                if not data and _is_device(port) and now >= node_check:
+                    node_check = now + 1
+                    if not os.path.exists(port):  # some drivers just go quiet
+                        raise _Lost("the device node disappeared")
             except _Lost as lost:
-                connection = _recover(session, connection, open_port, port, baud, deadline,
+                until = deadline  # before the header, the header's deadline counts too
+                if session.header is None:
+                    until = header_deadline if deadline is None else min(deadline, header_deadline)
+                connection = _recover(session, connection, open_port, port, baud, until,
                                       progress, str(lost))
+                if connection is None:
+                    if session.header is None:
+                        raise _no_header(session, port, baud, header_timeout)
+                    why = "time up while disconnected"
+                    break
                 continue
             if data:
                 session.feed(data, time.monotonic())
@@ -437,12 +467,6 @@ def capture(port: str, out: Path, robot: Robot, baud: int = DEFAULT_BAUD,
         if connection is not None:
             connection.close()
         recorder.close()
-    if why == "time up" and connection is None:
-        why = "time up while disconnected"
-    progress.status = ""
-    if progress.tty:
-        progress.show(time.monotonic(), force=True)
-        stream.write("\n")
     progress.message(progress.summary(time.monotonic(), why, recorder))
     if failure is not None:
         raise failure
@@ -457,14 +481,21 @@ def _recover(session: Capture, connection, open_port, port: str, baud: int,
     dropped = session.lost()
     reason = " ".join(reason.split())  # one line in the log
     if dropped:
-        reason += f"; {dropped} bytes of an unfinished line are only in {session.recorder.raw_path.name}"
+        reason += (f"; {dropped} bytes of an unfinished line are only in "
+                   f"{session.recorder.raw_path.name}")
     progress.status = "disconnected, reconnecting"
     progress.message(f"lost {port} ({reason}); reconnecting")
-    connection = _reconnect(open_port, port, baud, deadline, progress)
-    progress.status = ""
+    try:
+        connection = _reconnect(open_port, port, baud, deadline, progress)
+    except KeyboardInterrupt:
+        connection = None
+        raise
+    finally:
+        progress.status = ""
+        if connection is None and session.header is not None:
+            session.recorder.note(f"disconnected {lost_at:.6f} {reason}; the port did not "
+                                  "come back before the capture ended")
     if connection is None:
-        session.recorder.note(f"disconnected {lost_at:.6f} {reason}; the port did not come "
-                              "back before the capture ended")
         return None
     back_at = time.monotonic()
     if session.header is not None:  # before the header nothing is in the log to have a gap in

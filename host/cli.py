@@ -38,10 +38,11 @@ def cmd_tables(args) -> int:
     from .views import format_table
 
     tables = transition_tables(load_robot(args.robot))
-    if args.json:
-        print(json.dumps({key: {"values": [list(row) for row in t.values],
-                                "selected": list(t.selected)} for key, t in tables.items()},
-                         indent=1))
+    if args.json:  # one table a line: still one JSON object
+        rows = [f" {json.dumps(key)}: " + json.dumps({"values": [list(r) for r in t.values],
+                                                      "selected": list(t.selected)})
+                for key, t in tables.items()]
+        print("{\n" + ",\n".join(rows) + "\n}")
     else:
         print("\n\n".join(format_table(t) for t in tables.values()))
     return EXIT_OK
@@ -165,6 +166,20 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_capture(args) -> int:
+    from .capture import CaptureError, capture, find_port
+
+    robot = load_robot(args.robot)
+    try:
+        port = args.port or find_port()
+        capture(port, Path(args.out), robot, baud=args.baud, seconds=args.seconds,
+                header_timeout=args.header_timeout)
+    except CaptureError as exc:
+        print(f"scpg capture: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="scpg", description="Spiking central pattern "
                                      "generator to verified Arduino UNO firmware.")
@@ -218,6 +233,19 @@ def build_parser() -> argparse.ArgumentParser:
                    "(waits for it to be opened; runs in real time)")
     p.set_defaults(func=cmd_sim)
 
+    p = sub.add_parser("capture", help="record a real board's serial log for verify and report")
+    _robot_arg(p)
+    p.add_argument("--port", metavar="PORT", help="serial port or pyserial URL (default: the one "
+                   "Arduino UNO found on USB)")
+    p.add_argument("--out", required=True, metavar="FILE", help="the log; every received byte "
+                   "also goes to FILE.raw")
+    p.add_argument("--baud", type=int, default=115200)
+    p.add_argument("--seconds", type=float, metavar="S", help="stop after S seconds "
+                   "(default: at Ctrl-C)")
+    p.add_argument("--header-timeout", type=float, default=10.0, metavar="S",
+                   help="how long to wait for the firmware's header after opening the port")
+    p.set_defaults(func=cmd_capture)
+
     p = sub.add_parser("verify", help="compare a log with the golden model, bit for bit")
     _robot_arg(p)
     p.add_argument("log", metavar="UART_LOG")
@@ -243,6 +271,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_UNUSABLE
     except BrokenPipeError:  # e.g. `scpg tables | head`
         return EXIT_OK
+    except KeyboardInterrupt:
+        print(f"scpg {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -33,6 +33,8 @@ def draw_raster(ax, robot: Robot, emitted: list[Emitted], title: str,
                 ax.add_patch(Rectangle((x, y), 1, 1, facecolor=colour, edgecolor="white", lw=0.5))
         if e.transition:
             ax.axvline(x, color="black", linestyle="--", linewidth=1.2)
+        if x == 0 or e.gait != emitted[x - 1].gait:
+            ax.text(x + 0.2, height + 0.15, robot.gaits[e.gait].name, fontsize=8, va="bottom")
     bottom = 0
     if terrains is not None:
         bottom = -1
@@ -48,7 +50,7 @@ def draw_raster(ax, robot: Robot, emitted: list[Emitted], title: str,
     ax.set_xticks([x + 0.5 for x in ticks])
     ax.set_xticklabels([str(emitted[x].phase) for x in ticks], fontsize=7)
     ax.set_xlabel("phase of the running gait (one column per step)")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(title, fontsize=10, pad=16)
     ax.grid(False)
     for y in range(height + 1):
         ax.axhline(y, color="#dddddd", linewidth=0.4, zorder=0)

@@ -137,24 +137,24 @@ def _spike_sync(robot: Robot, rows) -> dict:
 
 def format_report(report: dict, source: str) -> str:
     def us(value) -> str:
-        return "-" if value is None else f"{value:,.0f}"
+        return "-" if value is None else f"{value:,.1f}"
 
     def cells(stats) -> str:
         if not stats:
-            return f"{'-':>12} {'-':>8}"
-        return f"{us(stats['measured_us']):>12} {stats['error_us']:>+8.1f}"
+            return f"{'-':>13} {'-':>8}"
+        return f"{us(stats['measured_us']):>13} {stats['error_us']:>+8.1f}"
 
     lines = [f"{source}: {report['steps']} steps, {report['segments']} run segment(s), "
              f"robot {report['robot']} ({report['robot_hash']})", "",
-             "Step period per gait (us)   expected     device    error        host    error      n"]
+             "Step period per gait (us)      expected        device    error          host    error      n"]
     for gait, s in report["stepping"].items():
         n = s["device"]["n"] if s["device"] else 0
-        lines.append(f"  {gait:<22} {us(s['expected_us']):>10} {cells(s['device'])} {cells(s['host'])} {n:>6}")
+        lines.append(f"  {gait:<22} {us(s['expected_us']):>13} {cells(s['device'])} {cells(s['host'])} {n:>6}")
     lines += ["", "Stepping time after a transition, one full cycle of the new gait (as Table 7; us)",
-              "  transition             expected     device    error        host    error      n"]
+              "  transition                 expected        device    error          host    error      n"]
     for key, s in report["transition_cycles"].items():
         n = s["device"]["n"] if s["device"] else 0
-        lines.append(f"  {key:<22} {us(s['expected_us']):>10} {cells(s['device'])} {cells(s['host'])} {n:>6}")
+        lines.append(f"  {key:<22} {us(s['expected_us']):>13} {cells(s['device'])} {cells(s['host'])} {n:>6}")
     if report["mean_transition_error_us"] is not None:
         lines.append(f"  mean |error| (device clock): {report['mean_transition_error_us']:.1f} us "
                      "(paper, measured on the robot: 4,043 us)")
