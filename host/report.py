@@ -21,15 +21,15 @@ UINT32_SPAN = 2**32
 
 @dataclass
 class Run:
-    records: list[StepRecord]
+    """A logged run as the plots draw it."""
+
     emitted: list[Emitted]
     terrains: list[int]
 
 
 def load_run(path, robot: Robot) -> Run:
-    log = read_log(path)
-    steps = log.steps
-    return Run(steps, [Emitted(r.step, r.gait, r.phase, r.spikes, r.transition) for r in steps],
+    steps = read_log(path).steps
+    return Run([Emitted(r.step, r.gait, r.phase, r.spikes, r.transition) for r in steps],
                [min(r.terrain, len(robot.terrains) - 1) for r in steps])
 
 
