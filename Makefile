@@ -17,7 +17,7 @@ PYTHON := $(VENV)/bin/python
 
 SUDO := $(if $(filter 0,$(shell id -u)),,sudo)
 FIRMWARE_PACKAGES := gcc-avr avr-libc binutils-avr arduino-core-avr
-SIM_PACKAGES := simavr libsimavr-dev libelf-dev pkg-config
+SIM_PACKAGES := simavr libsimavr-dev libelf-dev
 FLASH_PACKAGES := avrdude
 
 # --- the toolchain, from the Arduino IDE's platform.txt (1.8.7) for the UNO -------------------
