@@ -173,3 +173,10 @@ def test_platformio_prebuild_script_generates_into_the_include_path(tmp_path, ro
 def test_core_is_debians_arduino_core():
     assert (CORE / "platform.txt").is_file()
     assert "version=1.8" in (CORE / "platform.txt").read_text()
+
+
+def test_make_flash_uploads_the_hex_with_avrdude():
+    done = subprocess.run(["make", "-n", "--no-print-directory", "flash", "PORT=/dev/ttyFAKE0"],
+                          cwd=ROOT, capture_output=True, text=True, check=True)
+    assert ("avrdude -p atmega328p -c arduino -P /dev/ttyFAKE0 -b 115200 -D "
+            "-U flash:w:build/firmware/scpg.hex:i") in done.stdout
