@@ -2,7 +2,8 @@
 //
 // Potentials are int16_t scaled by 2^SCPG_FRAC_BITS; gamma = 2^-SCPG_GAMMA_SHIFT is an arithmetic
 // right shift (avr-gcc floors negative values, as the golden model does). The synapse lists are
-// generated (SCPG_INPUTS_i), so each weight becomes one bit test and one constant add.
+// generated per presynaptic neuron (SCPG_OUTPUTS_j): one bit test per neuron, then one constant
+// add per synapse of a neuron that fired. Same arithmetic as scpg.codegen.network.fixed_step.
 #include "network.h"
 
 // Pass 1 tests each neuron's spike once: a neuron that fired sends its outputs and forgets its
