@@ -132,6 +132,16 @@ static bool parse_u64(const char *s, uint64_t *out)
     return errno == 0 && *end == '\0';
 }
 
+/* An integer 0..max (decimal, or 0x hex), or a usage error saying what was wanted. */
+static uint8_t parse_small(const char *arg, long max, const char *wanted)
+{
+    char *end;
+    long v = strtol(arg, &end, 0);
+    if (end == arg || *end != '\0' || v < 0 || v > max)
+        usage_error("%s, got '%s'", wanted, arg);
+    return (uint8_t)v;
+}
+
 static void parse_unplug(const char *arg, struct options *o)
 {
     char buf[128];
@@ -165,8 +175,6 @@ static struct options parse_options(int argc, char **argv)
         {NULL, 0, NULL, 0},
     };
     struct options o = {.seconds = -1, .pca_enabled = true, .pca_address = 0x40};
-    char *end;
-    long addr;
     int c;
 
     opterr = 0;
@@ -186,16 +194,10 @@ static struct options parse_options(int argc, char **argv)
                             optarg);
             break;
         case O_ADC_CHANNEL:
-            addr = strtol(optarg, &end, 10);
-            if (end == optarg || *end != '\0' || addr < 0 || addr > 7)
-                usage_error("--adc-channel wants 0..7, got '%s'", optarg);
-            o.adc_channel = (uint8_t)addr;
+            o.adc_channel = parse_small(optarg, 7, "--adc-channel wants 0..7");
             break;
         case O_PCA_ADDR:
-            addr = strtol(optarg, &end, 0);
-            if (end == optarg || *end != '\0' || addr < 0 || addr > 0x7F)
-                usage_error("--pca9685-address wants a 7-bit address, got '%s'", optarg);
-            o.pca_address = (uint8_t)addr;
+            o.pca_address = parse_small(optarg, 0x7F, "--pca9685-address wants a 7-bit address");
             break;
         case O_HELP:
             fputs(usage_text, stdout);
