@@ -56,7 +56,8 @@ def ring_description(patterns: list[tuple[int, ...]], repeats: list[int], name: 
     lines += ["[terrains]", 'hard = { resistance_ohm = 6550, gait = "g0" }',
               f'soft = {{ resistance_ohm = 33830, gait = "g{len(patterns) - 1}" }}', "",
               "[fsr]\nadc_channel = 0\nsupply_mv = 5000\nfixed_resistor_ohm = 10000\nsamples = 10\n"
-              "hysteresis_counts = 6\nside = \"left\"\nleg = 2\n",  # neuron 1 is that femur
+              "hysteresis_counts = 6\nside = \"left\"\nleg = 2\n"  # neuron 1 is that femur
+              "curve_force_n = [0.2, 1.0, 10.0, 100.0]\ncurve_resistance_ohm = [30000, 6000, 1000, 250]\n",
               "[pca9685]\naddress = 0x40\npwm_hz = 50\noscillator_hz = 25000000\ni2c_hz = 400000\n",
               "[board]\ncpu_hz = 16000000\ntimer1_prescaler = 64\n", "[serial]\nbaud = 115200\n"]
     return "\n".join(lines)

@@ -104,11 +104,13 @@ def format_proof(proof: Proof, source: str) -> str:
                      "periodic orbit, where fixed point == exact (above)")
     for key, selected in per_pair.items():
         lines.append(f"  {key}: selected {' '.join(map(str, selected))}")
-    ladder = hardware.terrain_ladder(robot)
     names = [t.name for t in robot.terrains]
-    lines.append("terrain boundaries (mean ADC): " + ", ".join(
-        f"{a}|{b} at {x} (+-{robot.fsr.hysteresis_counts})"
-        for a, b, x in zip(names, names[1:], ladder.boundary)))
+    lines.append(f"terrain boundaries (mean ADC, +-{robot.fsr.hysteresis_counts}), per gait by the "
+                 "FSR foot's load share:")
+    for gait, share, ladder in zip(robot.gaits, hardware.fsr_load_shares(robot),
+                                   hardware.terrain_ladders(robot)):
+        lines.append(f"  {gait.name} (share {share}): " + ", ".join(
+            f"{a}|{b} at {x}" for a, b, x in zip(names, names[1:], ladder.boundary)))
     serial = hardware.serial_budget(robot)
     lines.append(f"serial: {robot.baud} baud; a step's longest records ({serial.bytes} bytes) take "
                  f"{float(serial.send_us) / 1000:.1f} ms of the shortest step ({serial.gait}, "

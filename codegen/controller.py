@@ -38,7 +38,7 @@ class Controller:
         self.robot = robot
         net = robot.network
         self._update = lru_cache(maxsize=None)(partial(fixed_update, net))
-        self._ladder = hardware.terrain_ladder(robot)
+        self._ladders = hardware.terrain_ladders(robot)
         self._periodic = [tuple(to_fixed(net, s) for s in steady_orbit(net, gait)[0])
                           for gait in robot.gaits]
         tables = transition_tables(robot)
@@ -73,7 +73,8 @@ class Controller:
             self.retrimmed: set[int] = set()
         self.fsr_foot_down = self._foot_down()
         # the current stance's counting readings (sum, count); after a resume the readings
-        # before the gap are unknown until the stance ends (the verifier takes the logged terrain)
+        # before the gap are unknown until the stance ends (the verifier takes the logged
+        # terrain up to the reading that ends it)
         self._stance, self.stance_known = [0, 0], terrain is None
 
     def _foot_down(self) -> bool:
@@ -137,26 +138,35 @@ class Controller:
 
         The reading is taken just after this step's servo writes, before the servos move: it
         feels the pose of the previous step. It counts only when the FSR's foot is down in that
-        pose and in this step's (a lifted or lifting foot reads as the softest terrain). The
-        terrain is classified (with hysteresis) from the mean of the counting readings of the
-        current stance so far (the last ``STANCE_READINGS`` at most): the load on one foot
-        swings as the body rocks over a stance, its mean is the surface's. The first reading
-        after a reset is classified at once (the robot has stood at rest through the safe start).
+        pose and in this step's (a lifted or lifting foot reads as the softest terrain), and
+        both poses are of this step's gait (not at a transition): the foot carries another share
+        of the weight in each gait (`hardware.fsr_load_shares`), and the ladder is the gait's.
+        When the stance ends, the mean of its counting readings is classified (with hysteresis):
+        the load on one foot swings as the body rocks over a stance and its first readings read
+        low as the foot takes its load; the whole stance's mean is the surface's. A stance cut
+        short by a transition is dropped; one of ``STANCE_READINGS`` (paused) is classified and
+        begun anew. The first reading after a reset is classified at once (the robot has stood
+        at rest through the safe start).
         """
         down = self._foot_down()
         if self.terrain is None:
-            self.terrain = hardware.classify_terrain(self._ladder, reading, None)
-        elif self.fsr_foot_down and down:
-            if self._stance[1] == hardware.STANCE_READINGS:
-                self._stance = [0, 0]
+            self.terrain = hardware.classify_terrain(self._ladders[self.gait], reading, None)
+        elif self.fsr_foot_down and down and not self.transition:
             self._stance = [self._stance[0] + reading, self._stance[1] + 1]
-            if self.stance_known:
-                self.terrain = hardware.classify_terrain(
-                    self._ladder, self._stance[0] // self._stance[1], self.terrain)
-        else:  # a stance ends, or has not begun
+            if self._stance[1] == hardware.STANCE_READINGS:  # a stance this long (paused)
+                self._classify_stance()
+                self._stance = [0, 0]  # an unknown stance stays unknown: its count is too
+        else:  # the stance ends (or had not begun); a jump drops it
+            if self._stance[1] and not self.transition:
+                self._classify_stance()
             self._stance, self.stance_known = [0, 0], True
         self.fsr_foot_down = down
         return self.terrain
+
+    def _classify_stance(self) -> None:
+        if self.stance_known:
+            self.terrain = hardware.classify_terrain(
+                self._ladders[self.gait], self._stance[0] // self._stance[1], self.terrain)
 
     def advance(self) -> None:
         """Move to the next step with the held gait or the sensed terrain's requested; while

@@ -87,6 +87,8 @@ class Fsr:
     hysteresis_counts: int
     side: str  # the leg whose foot carries the FSR (a leg of [joints])
     leg: int
+    curve_force_n: tuple[float, ...]  # the FSR's datasheet curve: resistance at each force
+    curve_resistance_ohm: tuple[float, ...]
 
 
 @dataclass(frozen=True)

@@ -17,11 +17,14 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
+import numpy as np
+
 from .constants import (BURST_CHANNELS, MAX_PULSE_US, MAX_TRIM_US, MIN_PULSE_US, PCA9685_CHANNELS,
                         PCA9685_LED0_ON_L, PCA9685_MODE1, PCA9685_MODE1_AI, PCA9685_MODE1_RESTART,
                         PCA9685_MODE1_SLEEP, PCA9685_MODE2, PCA9685_MODE2_OUTDRV, PCA9685_PRE_SCALE,
                         PCA9685_TICKS, REFUSALS, SERIAL_TX_BUFFER)
 from .description_types import Robot, RobotError
+from .network import steady_orbit
 
 ADC_COUNTS = 1024  # 10-bit ADC: reading = floor(Vin * 1024 / Vref), at most 1023
 ADC_ACCURACY = 2  # ATmega328P datasheet: absolute accuracy +-2 LSB
@@ -34,8 +37,63 @@ MAX_STEP_TICKS = 255 * TIMER1_SPAN - 1  # the step ISR counts at most 255 segmen
 # --- FSR and terrain -------------------------------------------------------------------------
 
 @dataclass(frozen=True)
+class FsrLaw:
+    """R = a * F^-b, least squares in log-log over the datasheet points of ``[fsr]``."""
+
+    a: float
+    b: float
+    rms_log_error: float  # of the fit, in natural-log units
+
+    def resistance(self, force_n: float) -> float:
+        return self.a * force_n ** -self.b
+
+    def force(self, resistance_ohm: float) -> float:
+        return (self.a / resistance_ohm) ** (1 / self.b)
+
+
+def fsr_law(robot: Robot) -> FsrLaw:
+    x, y = np.log(robot.fsr.curve_force_n), np.log(robot.fsr.curve_resistance_ohm)
+    slope, intercept = np.polyfit(x, y, 1)
+    residual = y - (slope * x + intercept)
+    return FsrLaw(float(math.exp(intercept)), float(-slope), float(np.sqrt(np.mean(residual**2))))
+
+
+def fsr_load_shares(robot: Robot) -> tuple[Fraction, ...]:
+    """Per gait, the share of the robot's weight on the FSR's foot at the readings that count.
+
+    A reading feels the pose the servos held (the previous step's) and counts while the foot is
+    down in that pose and in the next (`fsr_lift_neurons`); the weight is taken as shared
+    equally by the feet down in the held pose (a leg's foot is down while its femur rests). A
+    tripod (run) puts a third of the weight on the foot, four feet down (walk, jog) a quarter:
+    the same surface reads harder in run. In a gait where no reading counts (the foot never
+    down two steps running) every pose is averaged.
+    """
+    lift = set(fsr_lift_neurons(robot))
+    femurs = [[n for n in leg if robot.joints[n].role == "femur"] for leg in legs(robot)]
+    shares = []
+    for gait in robot.gaits:
+        poses = [s.spikes for s in steady_orbit(robot.network, gait)[0]]
+        held = [before for before, shown in zip(poses[-1:] + poses[:-1], poses)
+                if not any(before[n] or shown[n] for n in lift)]
+        held = held or poses  # no reading counts: the ladder serves a first reading at most
+        shares.append(sum(Fraction(1, max(1, sum(not any(pose[n] for n in femur) for femur in femurs)))
+                          for pose in held) / len(held))
+    return tuple(shares)
+
+
+def terrain_resistances(robot: Robot) -> tuple[tuple[float, ...], ...]:
+    """Per gait, each terrain's FSR resistance. Table 1 gives it in the terrain's own gait (the
+    gait the robot walks there); in another gait the foot's load scales by the ratio of the
+    gaits' load shares, and the resistance by the FSR's power law: R_g = R (s_g / s_own)^-b."""
+    shares, law = fsr_load_shares(robot), fsr_law(robot)
+    return tuple(tuple(t.resistance_ohm * float(share / shares[robot.gait_index(t.gait)]) ** -law.b
+                       for t in robot.terrains)
+                 for share in shares)
+
+
+@dataclass(frozen=True)
 class TerrainLadder:
-    """Integer ADC thresholds; terrain index 0 is the most rigid (highest reading).
+    """One gait's integer ADC thresholds; terrain index 0 is the most rigid (highest reading).
 
     ``boundary[t]`` is the lowest mean reading on the rigid side of the boundary between terrain
     t and t+1; with hysteresis a reading must reach ``up[t]`` to climb from t+1 to t, and fall
@@ -53,8 +111,8 @@ def adc_reading(robot: Robot, resistance_ohm: float) -> float:
     return ADC_COUNTS * fixed / (fixed + resistance_ohm)
 
 
-def _ceil_boundary(fixed: int, r_low: int, r_high: int) -> int:
-    """ceil(1024 * R / (R + sqrt(r_low * r_high))), exactly, in integers."""
+def _ceil_boundary(fixed: int, r_low: float, r_high: float) -> int:
+    """ceil(1024 * R / (R + sqrt(r_low * r_high))): the geometric mean of the two resistances."""
     product = r_low * r_high
     for x in range(ADC_COUNTS + 1):
         # x >= 1024 R / (R + s)  <=>  x * s >= (1024 - x) * R
@@ -64,52 +122,61 @@ def _ceil_boundary(fixed: int, r_low: int, r_high: int) -> int:
     raise AssertionError("unreachable: x = 1024 always satisfies the bound")
 
 
-def terrain_ladder(robot: Robot) -> TerrainLadder:
-    """The thresholds; refuses terrains the divider cannot tell apart (blaming the fixed
-    resistor) and hysteresis bands that leave the ADC range or overlap (blaming the hysteresis)."""
+def terrain_ladders(robot: Robot) -> tuple[TerrainLadder, ...]:
+    """Each gait's thresholds, between its terrain resistances; refuses terrains the divider
+    cannot tell apart in a gait (blaming the fixed resistor) and hysteresis bands that leave the
+    ADC range or overlap (blaming the hysteresis)."""
+    return tuple(_ladder(robot, gait.name, ohms)
+                 for gait, ohms in zip(robot.gaits, terrain_resistances(robot)))
+
+
+def _ladder(robot: Robot, gait: str, ohms: tuple[float, ...]) -> TerrainLadder:
     fixed, h = robot.fsr.fixed_resistor_ohm, robot.fsr.hysteresis_counts
-    terrains = robot.terrains
-    boundary = tuple(_ceil_boundary(fixed, a.resistance_ohm, b.resistance_ohm)
-                     for a, b in zip(terrains, terrains[1:]))
+    names = [t.name for t in robot.terrains]
+    boundary = tuple(_ceil_boundary(fixed, a, b) for a, b in zip(ohms, ohms[1:]))
     for t, b in enumerate(boundary):
         if not 1 <= b <= ADC_COUNTS - 1 or (t and boundary[t - 1] <= b):
-            raise RobotError("fsr.fixed_resistor_ohm", f"{fixed} ohm puts the {terrains[t].name}/"
-                             f"{terrains[t + 1].name} boundary at ADC {b} (boundaries: "
+            raise RobotError("fsr.fixed_resistor_ohm", f"{fixed} ohm puts the {names[t]}/"
+                             f"{names[t + 1]} boundary in {gait} at ADC {b} (boundaries: "
                              f"{', '.join(map(str, boundary))}): the divider cannot tell the "
                              "terrains apart; choose a resistor near the terrains' resistances")
     up = tuple(b + h for b in boundary)
     down = tuple(b - h for b in boundary)
     for t, (b_up, b_down) in enumerate(zip(up, down)):
         if b_down < 1 or b_up > ADC_COUNTS - 1:
-            raise RobotError("fsr.hysteresis_counts", f"the band around the {terrains[t].name}/"
-                             f"{terrains[t + 1].name} boundary ({b_down}..{b_up}) leaves the ADC range")
+            raise RobotError("fsr.hysteresis_counts", f"the band around the {names[t]}/"
+                             f"{names[t + 1]} boundary in {gait} ({b_down}..{b_up}) leaves the "
+                             "ADC range")
         if t + 1 < len(up) and down[t] <= up[t + 1]:
-            raise RobotError("fsr.hysteresis_counts", f"{h} counts: the bands around "
-                             f"{terrains[t].name}/{terrains[t + 1].name} and {terrains[t + 1].name}/"
-                             f"{terrains[t + 2].name} overlap ({down[t]} <= {up[t + 1]})")
+            raise RobotError("fsr.hysteresis_counts", f"{h} counts: in {gait} the bands around "
+                             f"{names[t]}/{names[t + 1]} and {names[t + 1]}/{names[t + 2]} "
+                             f"overlap ({down[t]} <= {up[t + 1]})")
     return TerrainLadder(boundary, up, down)
 
 
 def check_terrains_reachable(robot: Robot) -> None:
-    """Each terrain's own reading, give or take the ADC's absolute accuracy, must select it from
-    either neighbour: at least ``up`` of its lower boundary, below ``down`` of its upper one."""
-    ladder = terrain_ladder(robot)
-    for t, terrain in enumerate(robot.terrains):
-        reading = math.floor(adc_reading(robot, terrain.resistance_ohm))
-        low, high = reading - ADC_ACCURACY, reading + ADC_ACCURACY
+    """In each gait, each terrain's reading there, give or take the ADC's absolute accuracy,
+    must select it from either neighbour: at least ``up`` of its lower boundary, below ``down``
+    of its upper one."""
+    for gait, ladder, ohms in zip(robot.gaits, terrain_ladders(robot), terrain_resistances(robot)):
+        for t, (terrain, ohm) in enumerate(zip(robot.terrains, ohms)):
+            reading = math.floor(adc_reading(robot, ohm))
+            low, high = reading - ADC_ACCURACY, reading + ADC_ACCURACY
 
-        def outside(lower, upper) -> bool:
-            return (t < len(lower) and low < lower[t]) or (t > 0 and high >= upper[t - 1])
+            def outside(lower, upper) -> bool:
+                return (t < len(lower) and low < lower[t]) or (t > 0 and high >= upper[t - 1])
 
-        if outside(ladder.boundary, ladder.boundary):
-            raise RobotError("fsr.fixed_resistor_ohm", f"terrain {terrain.name} reads ADC "
-                             f"{reading} (+-{ADC_ACCURACY}), too close to a terrain boundary "
-                             f"({', '.join(map(str, ladder.boundary))}) to be told apart")
-        if outside(ladder.up, ladder.down):
-            raise RobotError("fsr.hysteresis_counts", f"terrain {terrain.name} reads ADC "
-                             f"{reading} (+-{ADC_ACCURACY}), inside a hysteresis band: the ladder "
-                             "could never enter it from a neighbour (bands: " + ", ".join(
-                                 f"{d}..{u}" for d, u in zip(ladder.down, ladder.up)) + ")")
+            if outside(ladder.boundary, ladder.boundary):
+                raise RobotError("fsr.fixed_resistor_ohm", f"terrain {terrain.name} reads ADC "
+                                 f"{reading} (+-{ADC_ACCURACY}) in {gait.name}, too close to a "
+                                 f"terrain boundary ({', '.join(map(str, ladder.boundary))}) to "
+                                 "be told apart")
+            if outside(ladder.up, ladder.down):
+                raise RobotError("fsr.hysteresis_counts", f"terrain {terrain.name} reads ADC "
+                                 f"{reading} (+-{ADC_ACCURACY}) in {gait.name}, inside a "
+                                 "hysteresis band: the ladder could never enter it from a "
+                                 "neighbour (bands: " + ", ".join(
+                                     f"{d}..{u}" for d, u in zip(ladder.down, ladder.up)) + ")")
 
 
 def classify_terrain(ladder: TerrainLadder, reading: int, previous: int | None) -> int:
@@ -461,7 +528,7 @@ def table_bytes(robot: Robot) -> int:
     longest = max(gait.period for gait in robot.gaits)
     spikes = spike_bytes(robot)
     return (gaits * (spikes + 1 + 1 + STEP_PERIOD_BYTES) + states * (2 * neurons + spikes)
-            + gaits * gaits * longest + 3 * 2 * (terrains - 1) + terrains
+            + gaits * gaits * longest + gaits * 3 * 2 * (terrains - 1) + terrains
             + PCA9685_CHANNELS * pca9685_boards(robot) + SERVO_PULSE_BYTES * neurons
             + spikes * len(legs(robot)))
 

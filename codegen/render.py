@@ -71,14 +71,13 @@ def context(robot: Robot) -> dict:
     for table in transition_tables(robot).values():
         source, target = robot.gait_index(table.source), robot.gait_index(table.target)
         jump[source][target][:len(table.selected)] = table.selected
-    ladder = hardware.terrain_ladder(robot)
     by_channel = {joint.channel: i for i, joint in enumerate(robot.joints)}
     return {
         **constants_context(),
         "robot": robot, "robot_hash": robot.robot_hash,
         "neurons": neurons, "theta_fx": int(net.theta * one), "gaits": gaits,
         "input_type": "int8_t" if fits_int8 else "int16_t",
-        "max_period": max_period, "jump": jump, "ladder": ladder,
+        "max_period": max_period, "jump": jump, "ladders": hardware.terrain_ladders(robot),
         "terrain_gait": [robot.gait_index(t.gait) for t in robot.terrains],
         "channel_neuron": [by_channel.get(channel, NO_NEURON)
                            for channel in range(PCA9685_CHANNELS * hardware.pca9685_boards(robot))],

@@ -368,6 +368,23 @@ def _terrains(table: _Table, gait_names: list[str]) -> tuple[Terrain, ...]:
     return tuple(sorted(terrains, key=lambda terrain: terrain.resistance_ohm))
 
 
+def _fsr_curve(table: _Table) -> dict[str, tuple[float, ...]]:
+    """The datasheet points of the FSR's resistance against force (at least two)."""
+    forces, ohms = table.get("curve_force_n", "list"), table.get("curve_resistance_ohm", "list")
+    if len(forces) < 2 or len(forces) != len(ohms):
+        raise RobotError(table.field("curve_resistance_ohm"), "needs as many points as "
+                         "curve_force_n, at least two")
+    for key, values in (("curve_force_n", forces), ("curve_resistance_ohm", ohms)):
+        for i, v in enumerate(values):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < 1e9:
+                raise RobotError(table.field(f"{key}[{i}]"), f"{_shown(v)} is not a positive number")
+    if any(b <= a for a, b in zip(forces, forces[1:])) or any(b >= a for a, b in zip(ohms, ohms[1:])):
+        raise RobotError(table.field("curve_resistance_ohm"), "forces must increase and "
+                         "resistances fall (an FSR conducts more under more force)")
+    return {"curve_force_n": tuple(map(float, forces)),
+            "curve_resistance_ohm": tuple(map(float, ohms))}
+
+
 def _fsr(table: _Table, joints: tuple[Joint, ...]) -> Fsr:
     channel = _int_in(table, "adc_channel", 0, 5)
     if channel in UNO_I2C_ADC_CHANNELS:
@@ -382,7 +399,8 @@ def _fsr(table: _Table, joints: tuple[Joint, ...]) -> Fsr:
               fixed_resistor_ohm=_int_in(table, "fixed_resistor_ohm", 1, 10_000_000),
               samples=_int_in(table, "samples", 1, 64),
               hysteresis_counts=_int_in(table, "hysteresis_counts", 0, 255),
-              side=table.get("side", "str"), leg=_int_in(table, "leg", 1, 8))
+              side=table.get("side", "str"), leg=_int_in(table, "leg", 1, 8),
+              **_fsr_curve(table))
     if fsr.side not in SIDES:
         raise RobotError(table.field("side"), f"{fsr.side!r} is not one of {SIDES}: the side of "
                          "the leg whose foot carries the FSR")

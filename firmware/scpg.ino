@@ -95,7 +95,7 @@ void loop() {
   const ScpgI2cStatus i2c_status = scpg_servos_show(shown);
   scpg_trace(SCPG_TRACE_SERVOS_DONE);
   const uint16_t fsr = scpg_fsr_read_mean();
-  terrain = scpg_terrain_sense(fsr, terrain, shown);
+  terrain = scpg_terrain_sense(fsr, terrain, shown, controller.gait, controller.transition);
   scpg_trace(SCPG_TRACE_FSR_DONE);
   scpg_log_step(step, controller, fsr, terrain, t_us);
   if (i2c_status) scpg_log_error(step, PSTR("i2c"), i2c_status);

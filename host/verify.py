@@ -235,8 +235,9 @@ def verify(log: Log, robot: Robot, force: bool = False, i2c: I2cLog | None = Non
             for command in commands:  # applied at the step's start, before the FSR reading
                 _replay(result, model, command, record.step)
             commands = []
+            known = model.stance_known  # resumed within a stance: its first readings are lost
             terrain = model.sense(record.fsr)
-            if not model.stance_known:  # resumed within a stance: its first readings are lost
+            if not known:
                 terrain = model.terrain = record.terrain
             row = Row(record, emitted, terrain, timing=timing)
         explained_gap = False

@@ -13,6 +13,7 @@ import numpy as np
 
 from scpg.codegen.robot import Robot
 
+from . import fsr
 from .course import flat_course
 from .description import Surface, TwinSpec, load_twin
 from .drivers import GoldenDriver
@@ -32,7 +33,7 @@ def stance_resistance(robot: Robot, spec: TwinSpec, surface: str, seconds: float
     stance = [r for r in driver.records[skip:] if r.pad_force_n > CONTACT_N]
     if not stance:
         return None
-    return float(np.mean([driver.sampler.law.resistance(r.pad_force_n) for r in stance]))
+    return float(np.mean([fsr.resistance(driver.sampler.law, r.pad_force_n) for r in stance]))
 
 
 def with_surface(spec: TwinSpec, surface: Surface) -> TwinSpec:

@@ -61,8 +61,6 @@ class Foot:
     shoe_radius_m: float
     shoe_gap_m: float
     plunger_n_m: float
-    fsr_force_n: tuple[float, ...]
-    fsr_resistance_ohm: tuple[float, ...]
     noise_mv: float
 
 
@@ -155,21 +153,9 @@ def _spec(top: _Table, robot: Robot) -> TwinSpec:
     t.done()
 
     t = _section(top, "foot")
-    forces, ohms = t.get("fsr_force_n", "list"), t.get("fsr_resistance_ohm", "list")
-    if len(forces) < 2 or len(forces) != len(ohms):
-        raise RobotError(t.field("fsr_resistance_ohm"), "needs as many points as fsr_force_n, "
-                         "at least two")
-    for key, values in (("fsr_force_n", forces), ("fsr_resistance_ohm", ohms)):
-        for i, v in enumerate(values):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
-                raise RobotError(t.field(f"{key}[{i}]"), f"{v!r} is not a positive number")
-    if any(b <= a for a, b in zip(forces, forces[1:])) or any(b >= a for a, b in zip(ohms, ohms[1:])):
-        raise RobotError(t.field("fsr_resistance_ohm"), "forces must increase and resistances "
-                         "fall (an FSR conducts more under more force)")
     foot = Foot(_number(t, "pad_radius_m", 0.0005, 0.1),
                 _number(t, "shoe_radius_m", 0.0005, 0.1), _number(t, "shoe_gap_m", 0.0002, 0.1),
-                _number(t, "plunger_n_m", 1.0, 1e6), tuple(map(float, forces)), tuple(map(float, ohms)),
-                _number(t, "noise_mv", 0.0, 1000.0))
+                _number(t, "plunger_n_m", 1.0, 1e6), _number(t, "noise_mv", 0.0, 1000.0))
     t.done()
 
     t = _section(top, "surfaces")

@@ -21,7 +21,7 @@ import numpy as np
 
 from scpg.codegen import __version__
 from scpg.codegen.controller import Controller, ServoModel
-from scpg.codegen.hardware import step_period
+from scpg.codegen.hardware import fsr_law, step_period
 from scpg.codegen.robot import Robot
 from scpg.host.serial_log import device_line, parse_line
 from scpg.host.serial_log import StepRecord as LogStep
@@ -74,10 +74,10 @@ class FsrSampler:
     seed: int
 
     def __post_init__(self):
-        self.law = fsr.fit_power_law(self.spec.foot)
+        self.law = fsr_law(self.robot)
 
     def millivolts(self, force_n: float, step: int, sample: int) -> int:
-        mv = fsr.divider_millivolts(self.robot, self.law.resistance(force_n))
+        mv = fsr.divider_millivolts(self.robot, fsr.resistance(self.law, force_n))
         sigma = self.spec.foot.noise_mv
         if sigma > 0:
             mv += sigma * np.random.default_rng([self.seed, step, sample]).standard_normal()

@@ -1,42 +1,20 @@
-"""The instrumented foot's FSR: force -> resistance (a power law fitted to the datasheet curve
-of the description) -> divider voltage -> ADC code, as the simulated chip converts it."""
+"""The instrumented foot's FSR: force -> resistance (the power law of the description's FSR
+curve, `scpg.codegen.hardware.fsr_law`) -> divider voltage -> ADC code, as the simulated chip
+converts it."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
-import numpy as np
-
+from scpg.codegen.hardware import FsrLaw
 from scpg.codegen.robot import Robot
-
-from .description import Foot
 
 OPEN_OHM = 10e6  # Interlink's FSR 400 Series Data Sheet (PDS-10004-C), page 2: non-actuated > 10 MOhm
 
 
-@dataclass(frozen=True)
-class PowerLaw:
-    """R = a * F^-b, least squares in log-log over the datasheet points."""
-
-    a: float
-    b: float
-    rms_log_error: float  # of the fit, in natural-log units
-
-    def resistance(self, force_n: float) -> float:
-        if force_n <= 0:
-            return OPEN_OHM
-        return min(OPEN_OHM, self.a * force_n ** -self.b)
-
-    def force(self, resistance_ohm: float) -> float:
-        return (self.a / resistance_ohm) ** (1 / self.b)
-
-
-def fit_power_law(foot: Foot) -> PowerLaw:
-    x, y = np.log(foot.fsr_force_n), np.log(foot.fsr_resistance_ohm)
-    slope, intercept = np.polyfit(x, y, 1)
-    residual = y - (slope * x + intercept)
-    return PowerLaw(float(math.exp(intercept)), float(-slope), float(np.sqrt(np.mean(residual**2))))
+def resistance(law: FsrLaw, force_n: float) -> float:
+    """The FSR under a force; unloaded (or barely) it is open."""
+    return OPEN_OHM if force_n <= 0 else min(OPEN_OHM, law.resistance(force_n))
 
 
 def divider_millivolts(robot: Robot, resistance_ohm: float) -> float:

@@ -18,6 +18,7 @@ import numpy as np
 from scpg.codegen.robot import Robot
 
 from scpg.codegen import hardware
+from scpg.codegen.hardware import fsr_law
 
 from . import fsr
 from .course import Course
@@ -64,13 +65,13 @@ def run_twin(robot: Robot, spec: TwinSpec, course: Course, seconds: float,
 def surface_figures(robot: Robot, spec: TwinSpec, records) -> dict:
     """Mean simulated FSR resistance per surface over the readings taken in stance, beside
     Table 1, and how often the controller's terrain was that surface."""
-    law = fsr.fit_power_law(spec.foot)
+    law = fsr_law(robot)
     out = {}
     for index, terrain in enumerate(robot.terrains):
         stance = [r for r in records if r.surface == terrain.name and r.pad_force_n > CONTACT_N]
         entry = {"table1_ohm": terrain.resistance_ohm, "stance_readings": len(stance)}
         if stance:
-            mean = float(np.mean([law.resistance(r.pad_force_n) for r in stance]))
+            mean = float(np.mean([fsr.resistance(law, r.pad_force_n) for r in stance]))
             entry.update(mean_resistance_ohm=round(mean, 1),
                          residual=round(mean / terrain.resistance_ohm - 1, 4),
                          classified_as_surface=round(
@@ -82,13 +83,14 @@ def surface_figures(robot: Robot, spec: TwinSpec, records) -> dict:
 def follow_delay_steps(robot: Robot) -> int:
     """The steps the terrain may lag the patch under the FSR's foot, from the spike vectors:
     in the slowest case the foot enters a patch as a stance begins on the old one, so the next
-    stance starts one period later, and its counting readings set the mean."""
+    stance starts one period later; its counting readings set the mean, and the reading that
+    ends the stance classifies it."""
     lift = hardware.fsr_lift_neurons(robot)
     worst = 0
     for gait in robot.gaits:
         down = [not any(state[n] for n in lift) for state in gait.raster]
         counting = sum(down[p - 1] and down[p] for p in range(gait.period))
-        worst = max(worst, gait.period + counting)
+        worst = max(worst, gait.period + counting + 1)
     return worst
 
 
@@ -125,7 +127,7 @@ def unfollowed_patches(robot: Robot, records) -> list[dict]:
 def figures(robot: Robot, spec: TwinSpec, course: Course, twin: Twin, driver, seconds: float) -> dict:
     gaits, transitions = run_figures(robot, twin.series, driver.records, twin.legs,
                                      spec.body.length_m)
-    law = fsr.fit_power_law(spec.foot)
+    law = fsr_law(robot)
     return {
         "robot": robot.name, "robot_hash": robot.robot_hash, "driver": driver.name,
         "course": {"name": course.name, "seed": course.seed,
@@ -170,7 +172,7 @@ def _csv(robot: Robot, twin: Twin, law) -> str:
         row += [f"{c[k][i]:.4f}" for k in ("vx", "vy", "vz")]
         row += [f"{deg(v):.3f}" for v in c["q"][i]] + [f"{deg(v):.3f}" for v in c["target"][i]]
         row += [f"{v:.4f}" for v in c["feet"][i]] + [int(v > CONTACT_N) for v in c["feet"][i]]
-        row += [f"{c['fsr_n'][i]:.4f}", f"{law.resistance(c['fsr_n'][i]):.0f}", c["fsr_adc"][i],
+        row += [f"{c['fsr_n'][i]:.4f}", f"{fsr.resistance(law, c['fsr_n'][i]):.0f}", c["fsr_adc"][i],
                 c["surface"][i]]
         writer.writerow(row)
     return out.getvalue()
@@ -196,7 +198,7 @@ def write_outputs(robot: Robot, spec: TwinSpec, run: TwinRun, out: Path, title: 
     from . import plots
 
     out.mkdir(parents=True, exist_ok=True)
-    law = fsr.fit_power_law(spec.foot)
+    law = fsr_law(robot)
     if log:
         (out / "uart.log").write_bytes(run.driver.uart)
     (out / "twin.csv").write_text(_csv(robot, run.twin, law))

@@ -90,8 +90,10 @@ def test_a_description_on_the_firmware_limits_builds_runs_and_verifies(tmp_path,
     robot = load_robot(path)
     assert sum(g.period for g in robot.gaits) == 256
     boot = hardware.safe_start_seconds(robot)  # walking begins after the safe start
-    run = run_sim(robot, parse_scenario(f"hard {0.6 + boot}\nsoft 0.6\nhard 0.6\n", robot, "t"),
-                  2.0 + boot, tmp_path / "sim", elf=tmp_path / "firmware" / "scpg.elf",
+    # each surface for two periods of 16 steps: a stance of the FSR's foot is classified where
+    # it ends, and a stance here lasts up to 15 steps
+    run = run_sim(robot, parse_scenario(f"hard {0.6 + boot}\nsoft 1.6\nhard 1.6\n", robot, "t"),
+                  4.0 + boot, tmp_path / "sim", elf=tmp_path / "firmware" / "scpg.elf",
                   harness=built(HARNESS))
     log = read_log(run.uart)
     last = len(robot.gaits) - 1

@@ -40,11 +40,11 @@ def test_all_32_transitions_match_the_golden_model(tmp_path, robot):
 
 def _random_scenario(robot, seed: int) -> str:
     rng = random.Random(seed)
-    ladder = hardware.terrain_ladder(robot)
+    ladders = hardware.terrain_ladders(robot)
     lines = [f"seed {seed}", f"noise {rng.choice([0, 3, 8])}"]
     for _ in range(90):
-        if rng.random() < 0.2:  # a raw voltage near a terrain boundary
-            boundary = rng.choice(ladder.boundary) + rng.randint(-12, 12)
+        if rng.random() < 0.2:  # a raw voltage near a terrain boundary of some gait
+            boundary = rng.choice(rng.choice(ladders).boundary) + rng.randint(-12, 12)
             lines.append(f"{round(boundary * 5000 / 1023)}mV {rng.uniform(0.2, 2.5):.3f}")
         else:
             lines.append(f"{rng.choice(robot.terrains).name} {rng.uniform(0.2, 3.0):.3f}")
@@ -60,11 +60,28 @@ def test_random_terrain_runs_of_500_steps_match(tmp_path, robot, seed):
     assert result.segments == 1 and not log.bad
 
 
+def _stance_mean_before(robot, steps, k: int) -> int:
+    """The mean of the counting readings of the stance that step k ends (as the firmware counts
+    them: the FSR's foot down in the previous and this step's pose, no jump between)."""
+    lift = hardware.fsr_lift_neurons(robot)
+    down = [not any(r.spikes[n] for n in lift) for r in steps]
+    stance = []
+    j = k - 1
+    while j > 0 and down[j - 1] and down[j] and not steps[j].transition:
+        stance.append(steps[j].fsr)
+        j -= 1
+    return sum(stance) // len(stance)
+
+
 def test_noisy_fsr_on_a_boundary_does_not_chatter(tmp_path, robot):
-    ladder = hardware.terrain_ladder(robot)
+    walk, jog = (robot.gait_index(name) for name in ("walk", "jog"))
+    ladder = hardware.terrain_ladders(robot)[walk]
+    assert hardware.terrain_ladders(robot)[jog] == ladder  # the foot carries a quarter in both
     middle = 1  # the synthetic_grass | sand boundary: jog / walk
     mv = round((ladder.boundary[middle] + 0.5) * 5000 / 1023)
-    run, log = run_on_simavr(robot, f"seed 5\nnoise 60\n{mv}mV 90\n", 90, tmp_path)
+    # 100 mV of noise per sample: a step's mean of 10 samples chatters across a plain threshold,
+    # and now and then a stance's mean of readings leaves the hysteresis band
+    run, log = run_on_simavr(robot, f"seed 5\nnoise 100\n{mv}mV 90\n", 90, tmp_path)
     assert len(log.steps) >= 300
     assert_identical(robot, run, log)
     readings = [r.fsr for r in log.steps]
@@ -74,8 +91,9 @@ def test_noisy_fsr_on_a_boundary_does_not_chatter(tmp_path, robot):
     changes = [k for k in range(1, len(terrains)) if terrains[k] != terrains[k - 1]]
     assert plain_changes > 60, "the scenario must make a plain threshold chatter"
     assert 0 < len(changes) and len(changes) * 5 < plain_changes  # it still follows the terrain
-    for k in changes:  # each change needed the reading to leave the hysteresis band
-        assert readings[k] >= ladder.up[middle] or readings[k] < ladder.down[middle]
+    for k in changes:  # each change needed a stance's mean to leave the hysteresis band
+        mean = _stance_mean_before(robot, log.steps, k)
+        assert mean >= ladder.up[middle] or mean < ladder.down[middle]
     # each change switches the gait at the next step (the last one may fall after the log, and
     # step 0's plain classification may ask for jog at once)
     gait_changes = sum(r.transition for r in log.steps)

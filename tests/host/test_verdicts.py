@@ -52,13 +52,35 @@ def _records(data: bytes) -> list[list[str]]:
     return [line.split("*")[0].split(",") for line in data.decode().splitlines()]
 
 
-def _stance_starts(robot, steps) -> list[int]:
-    """The steps whose reading is the first that counts in a stance of the FSR's foot (and step
-    0, classified at once): there the terrain follows that one reading."""
+def _decisive_readings(robot, steps) -> dict[int, str]:
+    """The steps whose reading decides a terrain, each with a reading that would have decided
+    another: step 0 (classified at once) and the readings that count in a stance of the FSR's
+    foot which ends within the log, not at a jump (the stance's mean is classified where it
+    ends), where the far end of the ADC range moves the mean past a boundary."""
+    ladders = hardware.terrain_ladders(robot)
     lift = hardware.fsr_lift_neurons(robot)
     down = [not any(s.spikes[n] for n in lift) for s in steps]
-    counts = [k > 0 and down[k - 1] and down[k] for k in range(len(steps))]
-    return [0] + [k for k in range(2, len(steps)) if counts[k] and not counts[k - 1]]
+    counts = [k > 0 and down[k - 1] and down[k] and not steps[k].transition
+              for k in range(len(steps))]
+    ends = ["0", "1023"]
+    decisive = {0: next(v for v in ends if hardware.classify_terrain(
+        ladders[steps[0].gait], int(v), None) != steps[0].terrain)}
+    stance: list[int] = []
+    for k in range(1, len(steps)):
+        if counts[k]:
+            stance.append(k)
+            continue
+        if stance and not steps[k].transition:
+            readings = [steps[j].fsr for j in stance]
+            for n, j in enumerate(stance):
+                for v in ends:
+                    mean = (sum(readings) - readings[n] + int(v)) // len(readings)
+                    if hardware.classify_terrain(ladders[steps[k].gait], mean,
+                                                 steps[k - 1].terrain) != steps[k].terrain:
+                        decisive[j] = v
+                        break
+        stance = []
+    return decisive
 
 
 def _first_step(records: list[list[str]]) -> int:
@@ -285,11 +307,11 @@ def test_plot_errors_on_paths_and_reports_the_file_it_wrote(good, tmp_path, caps
 
 # ---------------------------------------------------------------- the mutation test
 
-def _mutated_value(robot, record: StepRecord, field: str, draw, readings) -> str:
+def _mutated_value(robot, record: StepRecord, field: str, draw, decisive: str | None) -> str:
     """Another valid value of the field, which a correct verifier must not accept: fsr, at a
-    step where it alone decides the terrain, moves to the far end of the ADC range (a reading
-    with the foot in the air, or one within the stance's band, is legitimate whatever its
-    value), t_us by more than twice the board tolerance (within it, any stamp is)."""
+    step whose reading decides a terrain, the ``decisive`` reading that would have decided
+    another (a reading with the foot in the air is legitimate whatever its value), t_us by more
+    than twice the board tolerance (within it, any stamp is)."""
     if field == "step":
         return str(draw(st.integers(0, 2**32 - 1).filter(lambda v: v != record.step)))
     if field in ("gait", "phase", "terrain"):
@@ -300,8 +322,8 @@ def _mutated_value(robot, record: StepRecord, field: str, draw, readings) -> str
         bits = draw(st.lists(st.sampled_from("01"), min_size=size, max_size=size))
         return "".join(bits) if tuple(map(int, bits)) != record.spikes else \
             "".join("1" if b == "0" else "0" for b in bits)
-    if field == "fsr":  # the first reading of a stance (or step 0): the mean is that reading
-        return "0" if record.terrain == 0 else "1023"
+    if field == "fsr":
+        return decisive
     if field == "transition":
         return "0" if record.transition else "1"
     shift = draw(st.integers(2 * 37, 2**32 - 2 * 37))  # t_us
@@ -314,10 +336,12 @@ def test_no_mutation_of_a_step_field_is_judged_identical(robot, good, readings, 
     records = _records(good)
     log = parse_log(good)
     field = data.draw(st.sampled_from(FIELDS))
-    k = data.draw(st.sampled_from(_stance_starts(robot, log.steps)) if field == "fsr"
+    decisive = _decisive_readings(robot, log.steps)
+    assert len(decisive) > 20  # the log has many stances that decide a terrain
+    k = data.draw(st.sampled_from(sorted(decisive)) if field == "fsr"
                   else st.integers(0, len(log.steps) - 1))
-    records[_first_step(records) + k][1 + FIELDS.index(field)] = _mutated_value(robot, log.steps[k], field,
-                                                             data.draw, readings)
+    records[_first_step(records) + k][1 + FIELDS.index(field)] = _mutated_value(
+        robot, log.steps[k], field, data.draw, decisive.get(k))
     assert _verdict(robot, _join(records)) != "IDENTICAL", (k, field, records[_first_step(records) + k])
 
 

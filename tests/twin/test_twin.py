@@ -16,7 +16,7 @@ from helpers.builds import ELF, HARNESS, ROOT, built
 from helpers.data import DATA
 from helpers.twin_logs import assert_same_step_records
 from scpg.codegen.controller import Controller, ServoModel
-from scpg.codegen.hardware import classify_terrain, servo_ticks, terrain_ladder
+from scpg.codegen.hardware import classify_terrain, fsr_law, servo_ticks, terrain_ladders
 from scpg.codegen.robot import RobotError, default_robot_path
 from scpg.host.cli import main
 from scpg.host.serial_log import read_log
@@ -80,11 +80,11 @@ def test_pca9685_ignores_prescale_while_awake_and_has_no_pulse_asleep(twin_robot
 
 def test_fsr_power_law_and_adc(twin_robot):
     robot, spec = twin_robot
-    law = fsr.fit_power_law(spec.foot)
-    for force, ohm in zip(spec.foot.fsr_force_n, spec.foot.fsr_resistance_ohm):
-        assert abs(math.log(law.resistance(force) / ohm)) < 0.35
-    assert law.force(law.resistance(0.7)) == pytest.approx(0.7)
-    assert law.resistance(0.0) == fsr.OPEN_OHM
+    law = fsr_law(robot)
+    for force, ohm in zip(robot.fsr.curve_force_n, robot.fsr.curve_resistance_ohm):
+        assert abs(math.log(fsr.resistance(law, force) / ohm)) < 0.35
+    assert law.force(fsr.resistance(law, 0.7)) == pytest.approx(0.7)
+    assert fsr.resistance(law, 0.0) == fsr.OPEN_OHM
     supply, fixed = robot.fsr.supply_mv, robot.fsr.fixed_resistor_ohm
     half = supply // 2  # simavr's conversion: floor(mV * 1023 / AVCC), AVCC the supply
     assert fsr.adc_code(robot, half) == half * 1023 // supply  # 2500 mV -> 511 at 5 V
@@ -166,7 +166,7 @@ def test_the_old_sampling_does_not_follow_the_patch(twin_robot, monkeypatch):
     robot, spec = twin_robot
 
     def every_reading(self, reading):
-        self.terrain = classify_terrain(terrain_ladder(robot), reading, self.terrain)
+        self.terrain = classify_terrain(terrain_ladders(robot)[self.gait], reading, self.terrain)
         return self.terrain
 
     monkeypatch.setattr(Controller, "sense", every_reading)
@@ -280,8 +280,8 @@ HEXAPOD18 = ROOT / "codegen" / "robots" / "hexapod18.toml"
     (None, "mount_x_m = [0.075, 0.0, -0.075]", "mount_x_m = [0.075, 0.0]", "legs.mount_x_m"),
     (None, "[foot]\n", '[foot]\nfsr_side = "right"\n', "foot.fsr_side"),  # the FSR's leg is [fsr]'s
     (None, "femur_right = 1 }", "femur_right = 2 }", "servos.direction.femur_right"),
-    (None, "fsr_resistance_ohm = [30000, 6000, 1000, 250]",
-     "fsr_resistance_ohm = [30000, 6000, 8000, 250]", "foot.fsr_resistance_ohm"),
+    (None, "curve_resistance_ohm = [30000, 6000, 1000, 250]",
+     "curve_resistance_ohm = [30000, 6000, 8000, 250]", "fsr.curve_resistance_ohm"),
     (None, "sand            = { stiffness = 500,   damping = 31.3,  friction = 0.6 }\n", "",
      "surfaces.sand"),
     (None, "stall_torque_nm = 0.216", "stall_torque = 0.216", "servos.stall_torque_nm"),
