@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import random
 from fractions import Fraction
 from statistics import mean
@@ -98,6 +99,24 @@ def test_noisy_fsr_on_a_boundary_does_not_chatter(tmp_path, robot):
     # step 0's plain classification may ask for jog at once)
     gait_changes = sum(r.transition for r in log.steps)
     assert len(changes) - 1 <= gait_changes <= len(changes) + 1
+
+
+def test_the_firmware_classifies_on_each_gaits_own_ladder(tmp_path, robot):
+    """A steady reading between jog's and run's ground boundaries: jog's ladder calls it ground
+    (a quarter of the weight pressing that hard), run's calls it synthetic grass (a third), so
+    the gait alternates between the two, each stance on its own gait's ladder (on a robot the
+    reading would rise in run: a constant one is the simulator's, to see the ladders apart)."""
+    ladders = hardware.terrain_ladders(robot)
+    jog, run = robot.gait_index("jog"), robot.gait_index("run")
+    reading = (ladders[jog].up[0] + ladders[run].down[0]) // 2
+    assert ladders[jog].up[0] < reading < ladders[run].down[0]
+    sim, log = run_on_simavr(robot, f"{math.ceil((reading + 0.5) * 5000 / 1023)}mV 20\n", 20,
+                             tmp_path)
+    assert_identical(robot, sim, log)
+    assert {r.fsr for r in log.steps[1:]} == {reading}
+    changes = [(a.gait, b.terrain) for a, b in zip(log.steps, log.steps[1:]) if a.terrain != b.terrain]
+    assert changes.count((jog, 0)) >= 3 and changes.count((run, 1)) >= 3  # ground in jog, not in run
+    assert all(change in {(jog, 0), (run, 1)} for change in changes[1:])
 
 
 def test_missing_pca9685_logs_errors_and_keeps_stepping(tmp_path, robot):

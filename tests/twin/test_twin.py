@@ -22,7 +22,7 @@ from scpg.host.cli import main
 from scpg.host.serial_log import read_log
 from scpg.twin import fsr
 from scpg.twin.course import CourseError, flat_course, load_course, parse_course
-from scpg.twin.calibrate import stance_resistance
+from scpg.twin.calibrate import gait_table, stance_resistance
 from scpg.twin.description import load_twin
 from scpg.twin.drivers import GoldenDriver, StepClock
 from scpg.twin.mjcf import build_mjcf
@@ -131,6 +131,21 @@ def test_calibrated_surfaces_land_near_table_1(twin_robot):
     for terrain in robot.terrains:
         mean = stance_resistance(robot, spec, terrain.name, 8.0)
         assert abs(mean / terrain.resistance_ohm - 1) < 0.25, (terrain.name, mean)
+
+
+def test_in_every_gait_a_surface_asks_for_its_gait_at_the_latest_from_the_next(twin_robot):
+    """Held in each gait on each surface, the average stance mean asks for the surface's gait,
+    or for a gait in which it does (walk on ground reads as synthetic grass: jog, where it reads
+    as ground). With one ladder for every gait, walk and jog never asked for run on ground."""
+    robot, spec = twin_robot
+    ladders = terrain_ladders(robot)
+    table = {(surface, gait): mean for surface, gait, mean, _, _ in gait_table(robot, spec, 6.0)}
+    asks = lambda surface, gait: robot.terrains[classify_terrain(
+        ladders[robot.gait_index(gait)], math.floor(table[surface, gait]), None)].gait
+    for terrain in robot.terrains:
+        for gait in robot.gaits:
+            first = asks(terrain.name, gait.name)
+            assert terrain.gait in (first, asks(terrain.name, first)), (terrain.name, gait.name)
 
 
 @pytest.fixture(scope="module")
@@ -282,6 +297,8 @@ HEXAPOD18 = ROOT / "codegen" / "robots" / "hexapod18.toml"
     (None, "femur_right = 1 }", "femur_right = 2 }", "servos.direction.femur_right"),
     (None, "curve_resistance_ohm = [30000, 6000, 1000, 250]",
      "curve_resistance_ohm = [30000, 6000, 8000, 250]", "fsr.curve_resistance_ohm"),
+    # the FSR curve moved to [fsr] (the firmware's ladders need it): an old [foot] is named
+    (None, "[foot]\n", "[foot]\nfsr_force_n = [0.2, 1.0, 10.0, 100.0]\n", "foot.fsr_force_n"),
     (None, "sand            = { stiffness = 500,   damping = 31.3,  friction = 0.6 }\n", "",
      "surfaces.sand"),
     (None, "stall_torque_nm = 0.216", "stall_torque = 0.216", "servos.stall_torque_nm"),
