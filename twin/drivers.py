@@ -19,7 +19,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from scpg.codegen import __version__
+from scpg.codegen import __version__, hardware
 from scpg.codegen.controller import Controller, ServoModel
 from scpg.codegen.hardware import fsr_law, step_period
 from scpg.codegen.robot import Robot
@@ -117,6 +117,7 @@ class GoldenDriver:
         self.bus = ServoBus(robot)
         self.clock = StepClock(robot)
         self.records: list[TwinStep] = []
+        self.step_writes: list[list[tuple[int, int, int]]] = []  # (address, register, value) a step
         # a protocol 1 log: the step loop's records, without the firmware's boot records (the
         # twin starts standing at rest, where the firmware's safe start leaves it)
         self.lines = [device_line(f"H,1,{__version__},{robot.robot_hash}")]
@@ -126,6 +127,10 @@ class GoldenDriver:
         (gait, phase) to jump to or a gait to request, overriding the terrain (transitions)."""
         twin, model = self.twin, self.controller
         twin.place(rest_targets(self.robot, self.spec), SETTLE_STEPS)
+        for leg in hardware.legs(self.robot):  # the safe start: the boards' init, every leg at rest
+            for address, transaction in self.servos.rest(leg):
+                for register, value in transaction:
+                    self.bus.write(address, register, value)
         tick = 0
         end = self.clock.physics_step(0) + round(seconds / TIMESTEP_S)
         while (start := self.clock.physics_step(tick)) < end:
@@ -147,6 +152,7 @@ class GoldenDriver:
                                           start * TIMESTEP_S, twin.surface_under_fsr(), force))
             twin.context = {"step": e.step, "gait": e.gait, "phase": e.phase, "fsr": reading}
             twin.advance_to(min(end, start + IO_WINDOW_STEPS))
+            self.step_writes.append(writes)
             for address, register, value in writes:
                 self.bus.write(address, register, value)
             twin.set_targets(joint_targets(self.robot, self.spec.servos, self.bus))

@@ -44,6 +44,7 @@ class FirmwareDriver:
         self.bus = ServoBus(robot)
         self.clock = StepClock(robot)
         self.records: list[TwinStep] = []
+        self.step_writes: list[list[tuple[int, int, int]]] = []  # (address, register, value) a step
         self.uart = b""
         self.max_step_offset_us = 0.0  # step beginnings against the description's clock
         self.max_io_us = 0.0  # the latest I/O event after its step's beginning
@@ -109,6 +110,7 @@ class FirmwareDriver:
                         twin.context = {"step": step, "gait": record.gait, "phase": record.phase,
                                         "fsr": record.fsr}
                         twin.advance_to(min(end, start + IO_WINDOW_STEPS))
+                        self.step_writes.append(writes)
                         for address, register, value in writes:
                             self.bus.write(address, register, value)
                         twin.set_targets(joint_targets(self.robot, self.spec.servos, self.bus))

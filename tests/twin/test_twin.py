@@ -15,6 +15,7 @@ import pytest
 from helpers.builds import ELF, HARNESS, ROOT, built
 from helpers.data import DATA
 from helpers.twin_logs import assert_same_step_records
+from scpg.codegen.constants import PCA9685_MODE1
 from scpg.codegen.controller import Controller, ServoModel
 from scpg.codegen.hardware import classify_terrain, fsr_law, servo_ticks, terrain_ladders
 from scpg.codegen.robot import RobotError, default_robot_path
@@ -202,6 +203,10 @@ def test_firmware_and_golden_drivers_give_identical_logs(twin_robot, short_runs,
     assert len(a) > 60
     assert_same_step_records(robot, a, b)  # t_us compared since step 0
     assert golden.twin.series.columns == firmware.twin.series.columns
+    # the same register writes at every step, step 0 too: the golden driver's safe start sends
+    # the boards' init and the rest pose before it, as the firmware's does
+    assert golden.driver.step_writes == firmware.driver.step_writes
+    assert PCA9685_MODE1 not in {register for _, register, _ in golden.driver.step_writes[0]}
     assert firmware.driver.max_io_us < 4000
     assert firmware.driver.max_step_offset_us < 50
     assert firmware.figures["lockstep"]["max_io_after_step_us"] == round(firmware.driver.max_io_us, 1)

@@ -95,6 +95,7 @@ def test_hexapod18_walks_with_both_drivers_and_identical_verified_logs(hexapod18
     assert_same_step_records(robot, golden, firmware)  # t_us compared since step 0
     assert len({s.gait for s in golden}) == len(robot.gaits) and sum(s.transition for s in golden) >= 3
     assert runs[0].twin.series.columns == runs[1].twin.series.columns
+    assert runs[0].driver.step_writes == runs[1].driver.step_writes  # both boards, step 0 too
     twin = runs[1].twin
     c = twin.series.columns
     assert twin.data.qpos[0] > 0.2, "moves forward"
