@@ -1,8 +1,8 @@
 """The FSR's stances in a run's step records, as the controller classifies them: a reading counts
 while the FSR's foot is down in the pose held during it (the previous step's) and in the step's
 own, with no jump between (`scpg.codegen.controller.Controller.sense`); where a stance ends, the
-floored mean of its counting readings is classified on its gait's ladder. The calibration and
-the twin's figures measure these means, the quantity the terrain boundaries are drawn in."""
+floored mean of its counting readings is classified on its gait's ladder. The calibration's
+gait table (``--gaits``) measures these means, the quantity the terrain boundaries are drawn in."""
 
 from __future__ import annotations
 
@@ -15,10 +15,7 @@ from scpg.codegen.robot import Robot
 @dataclass(frozen=True)
 class Stance:
     end: int  # index of the record whose reading ends the stance (and classifies it)
-    gait: int
-    surface: str  # under the foot at the stance's last counting reading
     mean: int  # the floored mean of its counting readings, as the controller takes it
-    readings: int
 
 
 def stances(robot: Robot, records) -> list[Stance]:
@@ -32,15 +29,9 @@ def stances(robot: Robot, records) -> list[Stance]:
             stance.append(records[k])
             continue
         if stance and not records[k].transition:
-            out.append(Stance(k, stance[-1].gait, stance[-1].surface,
-                              sum(r.fsr for r in stance) // len(stance), len(stance)))
+            out.append(Stance(k, sum(r.fsr for r in stance) // len(stance)))
         stance = []
     return out
-
-
-def reading_resistance(robot: Robot, reading: float) -> float:
-    """The FSR resistance a mean ADC reading stands for (the inverse of ``adc_reading``)."""
-    return robot.fsr.fixed_resistor_ohm * (hardware.ADC_COUNTS / reading - 1)
 
 
 def expected_reading(robot: Robot, gait: int, terrain: int) -> int:

@@ -22,6 +22,7 @@ from scpg.codegen.robot import RobotError, default_robot_path
 from scpg.host.cli import main
 from scpg.host.serial_log import read_log
 from scpg.twin import fsr
+from scpg.twin.stances import stances
 from scpg.twin.course import CourseError, flat_course, load_course, parse_course
 from scpg.twin.calibrate import gait_table, stance_resistance
 from scpg.twin.description import load_twin
@@ -173,6 +174,21 @@ def test_closed_loop_classification_follows_the_patch(twin_robot, short_runs):
     assert unfollowed_patches(robot, records) == [], visits
     assert len({r.gait for r in records}) == len(robot.gaits)
     assert sum(r.transition for r in records) >= 3
+
+
+def test_the_stances_measured_are_the_ones_the_controller_classifies(twin_robot, short_runs):
+    """twin.stances finds each stance the golden controller classified: at its end the logged
+    terrain is its mean's on the gait's ladder, and between ends the terrain never changes."""
+    robot, _ = twin_robot
+    records, ladders = short_runs[0].driver.records, terrain_ladders(robot)
+    found = stances(robot, records)
+    assert len(found) >= 10
+    for s in found:
+        end = records[s.end]
+        assert end.terrain == classify_terrain(ladders[end.gait], s.mean, records[s.end - 1].terrain)
+    ends = {s.end for s in found}
+    assert all(a.terrain == b.terrain for k, (a, b) in enumerate(zip(records, records[1:]), 1)
+               if k not in ends)
 
 
 def test_the_old_sampling_does_not_follow_the_patch(twin_robot, monkeypatch):
