@@ -24,7 +24,6 @@ from .constants import (BURST_CHANNELS, MAX_PULSE_US, MAX_TRIM_US, MIN_PULSE_US,
                         PCA9685_MODE1_SLEEP, PCA9685_MODE2, PCA9685_MODE2_OUTDRV, PCA9685_PRE_SCALE,
                         PCA9685_TICKS, REFUSALS, SERIAL_TX_BUFFER)
 from .description_types import Robot, RobotError
-from .network import steady_orbit
 
 ADC_COUNTS = 1024  # 10-bit ADC: reading = floor(Vin * 1024 / Vref), at most 1023
 ADC_ACCURACY = 2  # ATmega328P datasheet: absolute accuracy +-2 LSB
@@ -68,14 +67,11 @@ def fsr_load_shares(robot: Robot) -> tuple[Fraction, ...]:
     the same surface reads harder in run. In a gait where no reading counts (the foot never
     down two steps running) every pose is averaged.
     """
-    lift = set(fsr_lift_neurons(robot))
     femurs = [[n for n in leg if robot.joints[n].role == "femur"] for leg in legs(robot)]
     shares = []
     for gait in robot.gaits:
-        poses = [s.spikes for s in steady_orbit(robot.network, gait)[0]]
-        held = [before for before, shown in zip(poses[-1:] + poses[:-1], poses)
-                if not any(before[n] or shown[n] for n in lift)]
-        held = held or poses  # no reading counts: the ladder serves a first reading at most
+        # the pose held at each counting reading; none counts: the ladder serves a first reading
+        held = [gait.raster[p - 1] for p in counting_phases(robot, gait)] or list(gait.raster)
         shares.append(sum(Fraction(1, max(1, sum(not any(pose[n] for n in femur) for femur in femurs)))
                           for pose in held) / len(held))
     return tuple(shares)
@@ -200,6 +196,14 @@ def fsr_lift_neurons(robot: Robot) -> tuple[int, ...]:
     during the reading and in the pose just commanded (`codegen.controller.Controller.sense`)."""
     return tuple(n for n, j in enumerate(robot.joints)
                  if j.role == "femur" and (j.side, j.leg) == (robot.fsr.side, robot.fsr.leg))
+
+
+def counting_phases(robot: Robot, gait) -> list[int]:
+    """The phases of a gait (its raster, which the network follows) whose reading counts: the
+    FSR's foot down in the previous phase's pose, held during the reading, and in this one's."""
+    lift = fsr_lift_neurons(robot)
+    down = [not any(pose[n] for n in lift) for pose in gait.raster]
+    return [p for p in range(gait.period) if down[p - 1] and down[p]]
 
 
 def terrain_millivolts(robot: Robot, resistance_ohm: float) -> int:

@@ -85,13 +85,7 @@ def follow_delay_steps(robot: Robot) -> int:
     in the slowest case the foot enters a patch as a stance begins on the old one, so the next
     stance starts one period later; its counting readings set the mean, and the reading that
     ends the stance classifies it."""
-    lift = hardware.fsr_lift_neurons(robot)
-    worst = 0
-    for gait in robot.gaits:
-        down = [not any(state[n] for n in lift) for state in gait.raster]
-        counting = sum(down[p - 1] and down[p] for p in range(gait.period))
-        worst = max(worst, gait.period + counting + 1)
-    return worst
+    return max(gait.period + len(hardware.counting_phases(robot, gait)) + 1 for gait in robot.gaits)
 
 
 def patch_visits(robot: Robot, records) -> list[dict]:
