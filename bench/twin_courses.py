@@ -15,6 +15,8 @@ import random
 import tempfile
 from pathlib import Path
 
+from scpg.codegen.hardware import classify_terrain, terrain_ladders
+from scpg.codegen.model.calibration import stances
 from scpg.host.cli.main import main as scpg
 from scpg.host.twin.course import parse_course
 from scpg.host.twin.description import load_twin
@@ -32,7 +34,7 @@ def random_course(names: list[str], rng: random.Random, seed: int) -> str:
 def follow_rate(robot_path: str | None, courses: int, seconds: float, seed: int) -> dict:
     robot, spec = load_twin(robot_path)
     rng, delay = random.Random(seed), follow_delay_steps(robot)
-    rows, long, missed = [], 0, 0
+    rows, long, missed, gait_missed, measured, steps, in_gait = [], 0, 0, 0, [], 0, 0
     for n in range(courses):
         text = random_course([t.name for t in robot.terrains], rng, n + 1)
         records = run_twin(robot, spec, parse_course(text, robot, f"course {n + 1}"), seconds).driver.records
@@ -40,6 +42,16 @@ def follow_rate(robot_path: str | None, courses: int, seconds: float, seed: int)
         unfollowed = unfollowed_patches(robot, records)
         long += sum(v["last_step"] - v["first_step"] >= delay for v in visits)
         missed += len(unfollowed)
+        gait_missed += sum(not v["gait_held"] for v in unfollowed)
+        asks = {t.name: robot.gait_index(t.gait) for t in robot.terrains}
+        for v in visits:  # the steps after the delay on the patches longer than it
+            after = [r for r in records if v["first_step"] + delay <= r.step <= v["last_step"]]
+            steps += len(after)
+            in_gait += sum(asks[robot.terrains[r.terrain].name] == asks[v["surface"]] for r in after)
+        for s in stances(robot, records):
+            under = {r.surface for r in records[s.start : s.end]}
+            if len(under) == 1:  # the foot on one surface at every counting reading
+                measured.append((robot.gaits[s.gait].name, under.pop(), s.mean))
         rows.append(
             {
                 "course": text.splitlines()[1:],
@@ -54,8 +66,32 @@ def follow_rate(robot_path: str | None, courses: int, seconds: float, seed: int)
         "seed": seed,
         "patches_longer_than_the_delay": long,
         "unfollowed": missed,
+        "gait_not_walked": gait_missed,
+        "steps_after_the_delay": steps,
+        "steps_asking_the_surface_s_gait": in_gait,
         "runs": rows,
+        "stances": measured,
     }
+
+
+def stance_errors(robot_path: str, measured: list[tuple[str, str, int]]) -> tuple[int, int]:
+    """How many of the ``measured`` (gait, surface, stance mean) the description's ladders place
+    on another surface (classified plainly, without hysteresis), and how many the best boundaries
+    for these very stances do: each boundary set where it misplaces fewest of its two surfaces'
+    stances (a stance is right when the boundary above its surface lies above it and the one below
+    at or under it, so the count splits by boundary). No ladder of this sensor misplaces fewer."""
+    robot, _ = load_twin(robot_path)
+    names, ladders = [t.name for t in robot.terrains], terrain_ladders(robot)
+    wrong = sum(
+        classify_terrain(ladders[robot.gait_index(g)], m, None) != names.index(s) for g, s, m in measured
+    )
+    best = 0
+    for gait in robot.gaits:
+        for harder, softer in zip(names, names[1:]):
+            high = [m for g, s, m in measured if g == gait.name and s == harder]
+            low = [m for g, s, m in measured if g == gait.name and s == softer]
+            best += min(sum(m < b for m in high) + sum(m >= b for m in low) for b in range(1025))
+    return wrong, best
 
 
 def calibrated(robot_path: str | None, folder: Path, seconds: float = CALIBRATION_SECONDS) -> Path:
@@ -73,8 +109,8 @@ def calibrated(robot_path: str | None, folder: Path, seconds: float = CALIBRATIO
     return fitted
 
 
-def rate(figures: dict) -> str:
-    long, missed = figures["patches_longer_than_the_delay"], figures["unfollowed"]
+def rate(figures: dict, key: str = "unfollowed") -> str:
+    long, missed = figures["patches_longer_than_the_delay"], figures[key]
     return f"{missed} of {long} ({missed / long:.1%})"
 
 
@@ -94,8 +130,26 @@ def main(argv=None) -> int:
             fitted = calibrated(args.robot, Path(folder))
             text = fitted.read_text()
             after = follow_rate(str(fitted), args.courses, args.seconds, args.seed)
-        print(f"{before['robot']}: patches longer than the follow delay unfollowed on {args.courses} courses")
-        print(f"  of {args.seconds:g} s: before calibration {rate(before)}, after {rate(after)}")
+            print(f"{before['robot']}: after calibration {rate(after)}", flush=True)
+            measured = after["stances"]
+            wrong, best = stance_errors(str(fitted), measured)
+        runs = {"before calibration": before, "after": after}
+        print(f"{before['robot']}: of the patches longer than the follow delay on {args.courses} courses")
+        followed = ", ".join(f"{k} {rate(v)}" for k, v in runs.items())
+        print(f"  of {args.seconds:g} s, terrain not followed: {followed}")
+        print("  gait not walked: " + ", ".join(f"{k} {rate(v, 'gait_not_walked')}" for k, v in runs.items()))
+        print(
+            "  steps after the delay asking the surface's gait: "
+            + ", ".join(
+                f"{k} {v['steps_asking_the_surface_s_gait'] / v['steps_after_the_delay']:.1%}"
+                for k, v in runs.items()
+            )
+        )
+        print(
+            f"  stances on one surface after calibration: {len(measured)}, placed on another surface by "
+            f"the fitted ladders {wrong} ({wrong / len(measured):.1%}), by the best boundaries for these "
+            f"stances {best} ({best / len(measured):.1%})"
+        )
         if args.out:
             args.out.write_text(
                 json.dumps({"before": before, "after": after, "fitted": text}, indent=1) + "\n"

@@ -18,9 +18,13 @@ MIN_GAP = 2 * hardware.ADC_ACCURACY + 1
 
 @dataclass(frozen=True)
 class Stance:
+    start: int  # index of its first counting record (the readings are records[start:end])
     end: int  # index of the record whose reading ends the stance (and classifies it)
     gait: int
     mean: int  # the floored mean of its counting readings, as the controller takes it
+    # the first since the records began, a jump or a break: the body still settling into the gait
+    # (the controller classifies it; a calibration leaves it out, `settled`)
+    settling: bool = False
 
 
 def stances(robot: Robot, records, breaks=frozenset()) -> list[Stance]:
@@ -34,18 +38,27 @@ def stances(robot: Robot, records, breaks=frozenset()) -> list[Stance]:
     down = [not any(r.spikes[n] for n in lift) for r in records]
     out: list = []
     stance: list = []
+    settling = True
     for k in range(1, len(records)):
         r = records[k]
-        if r.step != records[k - 1].step + 1 or k in breaks or k - 1 in breaks:
-            stance = []
+        if r.step != records[k - 1].step + 1 or k in breaks or k - 1 in breaks or r.transition:
+            stance, settling = [], True
             continue
-        if down[k - 1] and down[k] and not r.transition:
+        if down[k - 1] and down[k]:
             stance.append(r)
             continue
-        if stance and not r.transition:
-            out.append(Stance(k, r.gait, sum(s.fsr for s in stance) // len(stance)))
+        if stance:
+            mean = sum(s.fsr for s in stance) // len(stance)
+            out.append(Stance(k - len(stance), k, r.gait, mean, settling))
+            settling = False
         stance = []
     return out
+
+
+def settled(found: list[Stance]) -> list[Stance]:
+    """The stances a calibration measures: each gait's steady stances, without the first after a
+    start, a jump or a break (its readings still carry the old pose's or the rest pose's load)."""
+    return [s for s in found if not s.settling]
 
 
 @dataclass(frozen=True)

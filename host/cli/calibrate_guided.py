@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from scpg.codegen.description.types import RobotError
-from scpg.codegen.model.calibration import stances
+from scpg.codegen.model.calibration import settled, stances
 from scpg.codegen.protocol.log import Ack, StepRecord
 from scpg.host.cli.common import Exit, board
 from scpg.host.verify.surface_logs import robot_to_calibrate
@@ -41,7 +41,7 @@ class GuidedPlan:
             return self._next()
         if self.asked:
             return []
-        held = [s for s in stances(self.robot, self.steps[self.since :]) if s.gait == self.gait]
+        held = [s for s in settled(stances(self.robot, self.steps[self.since :])) if s.gait == self.gait]
         if len(held) > self.counts[self.gait]:
             self.counts[self.gait] = len(held)
             self.say(f"{self.robot.gaits[self.gait].name}: {len(held)}/{self.wanted} stances")

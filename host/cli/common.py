@@ -16,7 +16,8 @@ class Exit(IntEnum):
     """The exit codes of every `scpg` command."""
 
     OK = 0  # done; for verify: IDENTICAL
-    FAIL = 1  # the check failed: a divergence, an unproven description, an infeasible design
+    FAIL = 1  # the check failed: a divergence, an unproven description, an infeasible design;
+    # for twin: the body fell through a patch (its physics gave way; nothing is written)
     UNUSABLE = 2  # bad input: a file, a field, an option; nothing was written
     INCOMPLETE = 3  # verify: what the log has agrees, but steps are missing
     # design: the network is designed, proven and written, but the terrain ladders cannot tell

@@ -18,6 +18,12 @@ from scpg.host.twin.mjcf import RIM_SPHERES, TIMESTEP_S, build_mjcf, leg_ids, le
 
 SAMPLE_STEPS = 10  # the time series is sampled every 10 ms
 CONTACT_N = 0.05  # a foot bearing more than this is in contact
+FALLEN_M = 0.1  # the torso's centre this far under the surface: it has fallen through a patch
+
+
+class FellThrough(RuntimeError):
+    """The body sank through a patch: MuJoCo's soft contact gave way, and nothing after it
+    (readings, log, figures) is physics any more."""
 
 
 @dataclass
@@ -152,6 +158,13 @@ class Twin:
 
     def _sample(self) -> None:
         d = self.data
+        if d.qpos[2] < -FALLEN_M:
+            surface = self.course.surface_at(float(d.qpos[0]))
+            raise FellThrough(
+                f"the body fell through the {surface} patch at t = {self.time_s:.2f} s (step "
+                f"{self.context.get('step', 0)}): its contact gave way under the feet's load "
+                f"([surfaces] {surface} needs a higher stiffness, or the gait a wider support)"
+            )
         feet = self.feet_forces()
         roll, pitch, yaw = euler_from_quat(d.qpos[3:7])
         pads = np.array([d.geom_xpos[g][:2] for g in self.pad_geoms])

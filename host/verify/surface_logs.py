@@ -11,7 +11,7 @@ from pathlib import Path
 from scpg.codegen.description.loader import build_robot
 from scpg.codegen.description.types import Robot, SensingError
 from scpg.codegen.load import parse_robot
-from scpg.codegen.model.calibration import stances
+from scpg.codegen.model.calibration import settled, stances
 from scpg.codegen.protocol.log import Ack, Boot, Header, StepRecord, UnreadableLog, read_log
 from scpg.host.files import read_description
 
@@ -56,7 +56,7 @@ def parse_pairs(robot: Robot, pairs: list[str]) -> list[tuple[str, Path]]:
 
 
 def step_stances(robot: Robot, path: Path) -> tuple[list[tuple[int, int]], list[str]]:
-    """A log's stances as (gait, mean), and its corrupt lines. Refuses a log of another robot (its
+    """A log's settled stances as (gait, mean), and its corrupt lines. Refuses a log of another robot (its
     header's robot hash), without a header, or without one stance."""
     try:
         log = read_log(path)
@@ -83,15 +83,15 @@ def step_stances(robot: Robot, path: Path) -> tuple[list[tuple[int, int]], list[
             if pausing:
                 breaks.add(len(steps))
             steps.append(record)
-    found = [(s.gait, s.mean) for s in stances(robot, steps, frozenset(breaks))]
+    found = [(s.gait, s.mean) for s in settled(stances(robot, steps, frozenset(breaks)))]
     if any(g >= len(robot.gaits) for g, _ in found):
         raise SurfaceLogError(
             f"{path}: a step in gait {max(g for g, _ in found)}: the robot has {len(robot.gaits)} gaits"
         )
     if not found:
         raise SurfaceLogError(
-            f"{path}: no stance of the FSR's foot ({len(steps)} step records): record at least a few "
-            "gait cycles on the surface"
+            f"{path}: no settled stance of the FSR's foot ({len(steps)} step records; the first stance "
+            "after a start or a gait change is left out): record at least a few gait cycles on the surface"
         )
     return found, [f"{path}: {bad}" for bad in log.bad]
 

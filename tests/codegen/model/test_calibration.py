@@ -4,9 +4,12 @@ separate them, overlaps of surfaces that ask for the same gait tolerated."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from scpg.codegen import hardware
 from scpg.codegen.load import load_robot
-from scpg.codegen.model.calibration import MIN_GAP, fit, missing_pairs
+from scpg.codegen.model.calibration import MIN_GAP, fit, missing_pairs, settled, stances
+from scpg.codegen.model.controller import golden_run
 
 ROBOT = load_robot()  # ground -> run, synthetic grass -> jog, sand and natural grass -> walk
 
@@ -82,3 +85,29 @@ def test_an_overlap_in_a_gait_both_surfaces_leave_is_tolerated_when_their_gaits_
     assert not result.overlaps and [o.gait for o in result.tolerated] == ["run"]
     m["synthetic_grass", "jog"] = [380, 390, 400]  # jog no longer separates them: not followed
     assert [(o.gait, o.softer) for o in fit(ROBOT, m).overlaps] == [("jog", "sand"), ("run", "sand")]
+
+
+@dataclass(frozen=True)
+class Step:  # the fields of a step record the stance rule reads
+    step: int
+    gait: int
+    spikes: tuple[int, ...]
+    transition: bool
+    fsr: int
+
+
+def test_the_first_stance_after_a_start_a_jump_or_a_gap_is_left_out_of_a_calibration():
+    """The body is still settling into the gait then: the controller classifies that stance, a
+    calibration measures the ones after it."""
+    emitted = golden_run(ROBOT, "walk", 60, {25: "run"})
+    records = [Step(e.step, e.gait, e.spikes, e.transition, 500 + e.step) for e in emitted]
+    del records[45]  # a lost step record: a gap
+    found = stances(ROBOT, records)
+    assert all(s.mean == sum(r.fsr for r in records[s.start : s.end]) // (s.end - s.start) for s in found)
+    first = [s for s in found if s.settling]
+    assert [(s.gait, s.start) for s in first] == [
+        (0, found[0].start),
+        (2, next(s.start for s in found if s.gait == 2)),
+        (2, next(s.start for s in found if s.start > 45)),
+    ]
+    assert settled(found) == [s for s in found if not s.settling] and len(settled(found)) >= 6

@@ -128,7 +128,7 @@ def test_bad_logs_exit_2_naming_the_file(recorded, tmp_path, capsys):
     short = tmp_path / "short.log"
     short.write_bytes(b"".join(logs["sand"].read_bytes().splitlines(keepends=True)[:12]))
     assert main(["calibrate", str(robot), *pairs(logs, sand=short), "--out", str(out)]) == Exit.UNUSABLE
-    assert f"{short}: no stance of the FSR's foot" in capsys.readouterr().err
+    assert f"{short}: no settled stance of the FSR's foot" in capsys.readouterr().err
     args = ["calibrate", str(robot), *pairs(logs), f"gravel={logs['sand']}", "--out", str(out)]
     assert main(args) == Exit.UNUSABLE
     assert f"{logs['sand']}: surface 'gravel' is not a terrain" in capsys.readouterr().err
