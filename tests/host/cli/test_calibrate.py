@@ -178,3 +178,30 @@ def test_the_guided_mode_refuses_bad_options_before_opening_a_port(recorded, tmp
     assert main(args) == Exit.UNUSABLE
     assert "--surface: 'gravel' is not a terrain" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_a_new_gait_set_calibrates_on_twin_logs_once_each_gait_s_first_stance_is_left_out(
+    tmp_path, capsys, monkeypatch
+):
+    """Random gait set 0 (tests/helpers/gait_sets.py): its first stance in a held gait reads
+    while the body still settles from the rest pose, far from the stances after it, and so made
+    two surfaces overlap; without those first stances its twin logs give fitted ladders."""
+    from helpers.gait_sets import random_gait_set
+    from scpg.codegen.model import calibration
+    from scpg.host.twin.description import load_twin
+    from scpg.host.twin.run import record_surfaces
+    from scpg.host.verify import surface_logs
+
+    gaits, designed = tmp_path / "gaits.toml", tmp_path / "designed.toml"
+    gaits.write_text(random_gait_set(0), encoding="utf-8")
+    assert main(["design", str(gaits), "--out", str(designed)]) == Exit.OK
+    robot, spec = load_twin(designed)
+    logs = [f"{surface}={log}" for surface, log in record_surfaces(robot, spec, tmp_path, 12.0)]
+    capsys.readouterr()
+    assert main(["calibrate", str(designed), *logs, "--out", str(tmp_path / "fitted.toml")]) == Exit.OK
+    assert main(["check", str(tmp_path / "fitted.toml")]) == 0
+    with monkeypatch.context() as m:  # every stance counted, the settling ones too
+        m.setattr(surface_logs, "settled", lambda found: found)
+        assert calibration.settled is not surface_logs.settled
+        assert main(["calibrate", str(designed), *logs, "--out", str(tmp_path / "all.toml")]) == Exit.FAIL
+    assert "OVERLAP: nothing written" in capsys.readouterr().err and not (tmp_path / "all.toml").exists()
