@@ -87,9 +87,10 @@ def test_design_refuses_a_time_limit_that_is_not_one(capsys, limit):
 @pytest.mark.realtime
 def test_a_hard_design_stops_at_its_time_limit_and_says_what_it_found(capsys, tmp_path):
     """Random rasters kept design busy for minutes without a word. Here 16 neurons of period 8,
-    which take far longer than 10 s to prove: on an idle machine every row finds weights in its
-    share and the best network comes with its gap; on a very busy one a row may find none in
-    time, and the command says so. Either way it stops, says what it did, and never hangs."""
+    which the solver rarely proves within 10 s: on an idle machine every row finds weights in its
+    share and the best network comes with its gap (which may close); on a very busy one a row may
+    find none in time, and the command says so. Either way it stops, says what it did, and never
+    hangs."""
     source, out = tmp_path / "random.toml", tmp_path / "designed.toml"
     source.write_text(random_raster_description(16, 8, seed=3))
     start = time.monotonic()
@@ -102,7 +103,9 @@ def test_a_hard_design_stops_at_its_time_limit_and_says_what_it_found(capsys, tm
     assert code == 0, err
     summary = json.loads(printed)
     assert summary["status"] == "time_limit" and summary["time_limit"] == 10
-    assert 0 < summary["synapses_proven_min"] < summary["synapses"]
+    # the best network and the fewest synapses proven possible (equal when the solver closed the
+    # gap of every row in time, which a fast idle machine can)
+    assert 0 < summary["synapses_proven_min"] <= summary["synapses"]
     assert "time limit (10 s) stopped" in out.read_text()
     assert run_cli(capsys, "check", out)[0] == 0  # the best network found is a proven one
 
