@@ -19,6 +19,7 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypedDict, Unpack
 
 from scpg.codegen import hardware
 from scpg.codegen.description.loader import build_robot
@@ -227,25 +228,32 @@ def board_options(robot: Robot) -> list[str]:
     ]
 
 
+class BoardOptions(TypedDict, total=False):
+    """What the simulated board adds to the description's: the options `scpg sim` and the tests
+    give `prepare` (each absent means the board as it ships: PCA9685 present, no faults)."""
+
+    pca9685: bool  # False: nothing answers at the PCA9685's address
+    pty: str | None  # the UART on a pseudo-terminal at this path (a host tool's port)
+    pty_unplug: str | None  # AT:SECONDS: the pty removed at AT, back SECONDS later (a cable pull)
+    eeprom: Path | None  # the EEPROM's contents, kept in this file between runs
+    reset_at: list[float] | None  # pin resets at these simulated seconds
+    i2c_stuck: tuple[float, float] | None  # (at, seconds): SDA held low from at, for seconds
+    stall_step_clock: float | None  # Timer1's compare interrupt masked from this time on (s)
+    bootloader: Path | None  # optiboot (a hex) in the boot section, the UNO's fuses
+    reset_on_open: bool  # opening the pty resets the board (the UNO's DTR)
+
+
 def harness_command(
     harness: Path,
     elf: Path,
     run: SimRun,
     schedule: Path,
     seconds: float,
-    pca9685: bool,
-    pty: str | None,
-    pty_unplug: str | None,
     robot: Robot,
-    rx: Path | None = None,
-    eeprom: Path | None = None,
-    reset_at: list[float] | None = None,
-    i2c_stuck: tuple[float, float] | None = None,
-    stall_step_clock: float | None = None,
-    bootloader: Path | None = None,
-    reset_on_open: bool = False,
+    rx: Path | None,
+    board: BoardOptions,
 ) -> list[str]:
-    """The harness's options; the board it simulates comes from the description."""
+    """The harness's options; the board it simulates comes from the description and ``board``."""
     command = [
         str(harness),
         "--elf",
@@ -257,25 +265,25 @@ def harness_command(
         str(schedule),
         *board_options(robot),
     ]
-    if not pca9685:
+    if not board.get("pca9685", True):
         command.append("--no-pca9685")
-    if pty:
+    if pty := board.get("pty"):
         command += ["--pty", pty]
-    if pty_unplug:
-        command += ["--pty-unplug", pty_unplug]
+    if unplug := board.get("pty_unplug"):
+        command += ["--pty-unplug", unplug]
     if rx:
         command += ["--rx", str(rx)]
-    if eeprom:
-        command += ["--eeprom", str(eeprom)]
-    if reset_at:
+    if store := board.get("eeprom"):
+        command += ["--eeprom", str(store)]
+    if reset_at := board.get("reset_at"):
         command += ["--reset-at", ",".join(f"{t:.9f}" for t in reset_at)]
-    if i2c_stuck:
-        command += ["--i2c-stuck", f"{i2c_stuck[0]:.9f}:{i2c_stuck[1]:.9f}"]
-    if stall_step_clock:
-        command += ["--stall-step-clock", f"{stall_step_clock:.9f}"]
-    if bootloader:
+    if stuck := board.get("i2c_stuck"):
+        command += ["--i2c-stuck", f"{stuck[0]:.9f}:{stuck[1]:.9f}"]
+    if stall := board.get("stall_step_clock"):
+        command += ["--stall-step-clock", f"{stall:.9f}"]
+    if bootloader := board.get("bootloader"):
         command += ["--bootloader", str(bootloader)]
-    if reset_on_open:
+    if board.get("reset_on_open"):
         command.append("--reset-on-open")
     return command
 
@@ -287,16 +295,8 @@ def prepare(
     out: Path,
     elf: Path = DEFAULT_ELF,
     harness: Path = DEFAULT_HARNESS,
-    pca9685: bool = True,
-    pty: str | None = None,
-    pty_unplug: str | None = None,
     commands: list[Timed] | None = None,
-    eeprom: Path | None = None,
-    reset_at: list[float] | None = None,
-    i2c_stuck: tuple[float, float] | None = None,
-    stall_step_clock: float | None = None,
-    bootloader: Path | None = None,
-    reset_on_open: bool = False,
+    **board: Unpack[BoardOptions],
 ) -> tuple[list[str], SimRun]:
     """Check the inputs, write the ADC (and UART receive) schedule; the harness command and
     where it writes. Nothing is created before every input is accepted."""
@@ -304,7 +304,8 @@ def prepare(
         raise SimError(
             f"--seconds {seconds:g}: simulated time must be more than 0 and at most {MAX_SECONDS:g} s"
         )
-    if reset_on_open and not pty:
+    bootloader = board.get("bootloader")
+    if board.get("reset_on_open") and not board.get("pty"):
         raise SimError("--reset-on-open resets the board when its --pty is opened: give --pty")
     if elf == NO_ELF:
         if not bootloader:
@@ -325,24 +326,7 @@ def prepare(
     if commands:
         rx = out / "rx_schedule.txt"
         rx.write_text(rx_schedule(commands, robot.board.cpu_hz))
-    return harness_command(
-        harness,
-        elf,
-        run,
-        schedule,
-        seconds,
-        pca9685,
-        pty,
-        pty_unplug,
-        robot,
-        rx,
-        eeprom,
-        reset_at,
-        i2c_stuck,
-        stall_step_clock,
-        bootloader,
-        reset_on_open,
-    ), run
+    return harness_command(harness, elf, run, schedule, seconds, robot, rx, board), run
 
 
 def run_sim(robot: Robot, scenario: Scenario, seconds: float, out: Path, **options) -> SimRun:
