@@ -79,7 +79,8 @@ def stance_errors(robot_path: str, measured: list[tuple[str, str, int]]) -> tupl
     on another surface (classified plainly, without hysteresis), and how many the best boundaries
     for these very stances do: each boundary set where it misplaces fewest of its two surfaces'
     stances (a stance is right when the boundary above its surface lies above it and the one below
-    at or under it, so the count splits by boundary). No ladder of this sensor misplaces fewer."""
+    at or under it, so the count splits by boundary). No ladder misplaces fewer of them, each
+    classified on its own."""
     robot, _ = load_twin(robot_path)
     names, ladders = [t.name for t in robot.terrains], terrain_ladders(robot)
     wrong = sum(
