@@ -35,6 +35,7 @@ def follow_rate(robot_path: str | None, courses: int, seconds: float, seed: int)
     robot, spec = load_twin(robot_path)
     rng, delay = random.Random(seed), follow_delay_steps(robot)
     rows, long, missed, gait_missed, measured, steps, in_gait = [], 0, 0, 0, [], 0, 0
+    asks = {t.name: robot.gait_index(t.gait) for t in robot.terrains}
     for n in range(courses):
         text = random_course([t.name for t in robot.terrains], rng, n + 1)
         records = run_twin(robot, spec, parse_course(text, robot, f"course {n + 1}"), seconds).driver.records
@@ -43,7 +44,6 @@ def follow_rate(robot_path: str | None, courses: int, seconds: float, seed: int)
         long += sum(v["last_step"] - v["first_step"] >= delay for v in visits)
         missed += len(unfollowed)
         gait_missed += sum(not v["gait_held"] for v in unfollowed)
-        asks = {t.name: robot.gait_index(t.gait) for t in robot.terrains}
         for v in visits:  # the steps after the delay on the patches longer than it
             after = [r for r in records if v["first_step"] + delay <= r.step <= v["last_step"]]
             steps += len(after)
